@@ -1,0 +1,80 @@
+"""Exact conversion between inertial and hook-frame load angles (physics.md L5).
+
+The product's state uses inertial load angles. The thesis measures the cable in hook axes
+parallel to the body, which include the vehicle's tilt. With n(a, b) = (s_a c_b, s_b, -c_a c_b)
+(physics.md section 0, z up, FLU):
+
+    n_I = R n_H,   dn_I = R (w x n_H + dn_H),   theta_L = asin(n_y),   phi_L = atan2(n_x, -n_z).
+
+Hook-frame angles here use the same FLU sign convention as the state: the thesis's own
+theta_L (measured toward +y of an FRD frame, physics.md L1) is the negative of ours.
+Vectorised over leading axes of ``x``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from slung.plant import layout as ix
+
+__all__ = ["cable_direction", "to_hook_angles", "from_hook_angles"]
+
+
+def _rot(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    cph, sph = np.cos(phi), np.sin(phi)
+    cth, sth = np.cos(theta), np.sin(theta)
+    cps, sps = np.cos(psi), np.sin(psi)
+    rows = [
+        [cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph],
+        [sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph],
+        [-sth, cth * sph, cth * cph],
+    ]
+    return np.moveaxis(np.array([[np.asarray(e, dtype=float) for e in r] for r in rows]), (0, 1), (-2, -1))
+
+
+def cable_direction(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """n(a, b) and its partials N_a, N_b, each shape (..., 3) (physics.md B.1)."""
+    ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+    n = np.stack([sa * cb, sb, -ca * cb], axis=-1)
+    na = np.stack([ca * cb, np.zeros_like(ca * cb), sa * cb], axis=-1)
+    nb = np.stack([-sa * sb, cb, ca * sb], axis=-1)
+    return n, na, nb
+
+
+def _angles(n: np.ndarray, dn: np.ndarray) -> np.ndarray:
+    b = np.arcsin(np.clip(n[..., 1], -1.0, 1.0))
+    a = np.arctan2(n[..., 0], -n[..., 2])
+    _, na, nb = cable_direction(a, b)
+    # dn = N alpha_dot with N^T N = diag(c_b^2, 1)
+    ad = np.sum(na * dn, axis=-1) / np.cos(b) ** 2
+    bd = np.sum(nb * dn, axis=-1)
+    return np.stack([a, b, ad, bd], axis=-1)
+
+
+def to_hook_angles(x: np.ndarray) -> np.ndarray:
+    """Hook-frame (phiL_H, thetaL_H, dphiL_H, dthetaL_H) [rad, rad/s] from states, shape (..., 4)."""
+    x = np.asarray(x, dtype=float)
+    rot = _rot(x[..., ix.PHI], x[..., ix.THETA], x[..., ix.PSI])
+    n_i, na, nb = cable_direction(x[..., ix.PHIL], x[..., ix.THETAL])
+    dn_i = na * x[..., ix.DPHIL, None] + nb * x[..., ix.DTHETAL, None]
+    w = x[..., ix.P : ix.R + 1]
+    n_h = np.einsum("...ji,...j->...i", rot, n_i)  # R^T n_I
+    dn_h = np.einsum("...ji,...j->...i", rot, dn_i) - np.cross(w, n_h)
+    return _angles(n_h, dn_h)
+
+
+def from_hook_angles(x_hook: np.ndarray) -> np.ndarray:
+    """States with inertial load angles from states whose entries 6, 7, 14, 15 are hook-frame."""
+    x = np.array(x_hook, dtype=float)
+    rot = _rot(x[..., ix.PHI], x[..., ix.THETA], x[..., ix.PSI])
+    n_h, na, nb = cable_direction(x[..., ix.PHIL], x[..., ix.THETAL])
+    dn_h = na * x[..., ix.DPHIL, None] + nb * x[..., ix.DTHETAL, None]
+    w = x[..., ix.P : ix.R + 1]
+    n_i = np.einsum("...ij,...j->...i", rot, n_h)
+    dn_i = np.einsum("...ij,...j->...i", rot, np.cross(w, n_h) + dn_h)
+    ang = _angles(n_i, dn_i)
+    x[..., ix.PHIL] = ang[..., 0]
+    x[..., ix.THETAL] = ang[..., 1]
+    x[..., ix.DPHIL] = ang[..., 2]
+    x[..., ix.DTHETAL] = ang[..., 3]
+    return x

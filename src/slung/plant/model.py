@@ -1,0 +1,144 @@
+"""Python-level plant API over the numba kernels: derivative, load quantities, energy.
+
+``dynamics(t, x, u, params)`` follows python-control's argument order, so
+``control.nlsys(slung.plant.dynamics, ...)`` is a one-line adapter.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from slung.params import Params
+from slung.plant import layout as ix
+from slung.plant.coupled import deriv, load_force_into, load_kinematics
+from slung.plant.rotors import SPIN, mixer_matrix
+
+__all__ = [
+    "params_array",
+    "dynamics",
+    "load_position",
+    "load_velocity",
+    "load_force",
+    "rotation",
+    "energy",
+    "hover_input",
+]
+
+
+def params_array(params: Params) -> np.ndarray:
+    """The flat float64 parameter array the kernels read (layout.P_*)."""
+    p = np.zeros(ix.NP)
+    p[ix.P_M] = params.m
+    p[ix.P_IXX] = params.Ixx
+    p[ix.P_IYY] = params.Iyy
+    p[ix.P_IZZ] = params.Izz
+    p[ix.P_IR] = params.I_r
+    p[ix.P_KT] = params.k_t
+    p[ix.P_KR] = params.k_r
+    p[ix.P_G] = params.g
+    p[ix.P_ML] = params.m_L
+    p[ix.P_L] = params.L
+    p[ix.P_RHO] = params.rho
+    p[ix.P_SL] = params.S_L
+    p[ix.P_HX : ix.P_HZ + 1] = params.hook_offset
+    p[ix.P_DRAG] = 1.0 if params.load_drag else 0.0
+    p[ix.P_LOAD] = 1.0 if params.load_attached else 0.0
+    p[ix.P_ARM] = params.l
+    p[ix.P_B] = params.b
+    p[ix.P_D] = params.d
+    p[ix.P_TMAX] = params.thrust_max
+    gamma = mixer_matrix(params.l, params.d)
+    p[ix.P_GAMMA : ix.P_GAMMA + 16] = gamma.ravel()
+    p[ix.P_GINV : ix.P_GINV + 16] = np.linalg.inv(gamma).ravel()
+    p[ix.P_SPIN : ix.P_SPIN + 4] = SPIN
+    return p
+
+
+def _as_state(x: np.ndarray) -> np.ndarray:
+    x = np.ascontiguousarray(x, dtype=float)
+    if x.shape != (ix.NX,):
+        raise ValueError(f"state must have {ix.NX} entries {ix.STATE_NAMES}, got shape {x.shape}")
+    return x
+
+
+def _as_input(u: np.ndarray) -> np.ndarray:
+    u = np.ascontiguousarray(u, dtype=float)
+    if u.shape != (ix.NU,):
+        raise ValueError(f"input must have {ix.NU} entries {ix.INPUT_NAMES}, got shape {u.shape}")
+    return u
+
+
+def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
+    """State derivative of the coupled model (physics.md B.3), shape (16,).
+
+    x: state (STATE_NAMES), u: (u [N], tau_p, tau_q, tau_r [N m]), params: ``Params`` or an
+    array from :func:`params_array` (faster when called in a loop).
+    """
+    p = params_array(params) if isinstance(params, Params) else params
+    out = np.empty(ix.NX)
+    deriv(float(t), _as_state(x), _as_input(u), p, out, np.zeros(ix.NWORK))
+    return out
+
+
+def _p(params: Params | np.ndarray) -> np.ndarray:
+    return params_array(params) if isinstance(params, Params) else params
+
+
+def load_position(x: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
+    """Load position in inertial axes [m], shape (3,)."""
+    out = np.empty(6)
+    load_kinematics(_as_state(x), _p(params), out)
+    return out[:3]
+
+
+def load_velocity(x: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
+    """Load velocity in inertial axes [m/s], shape (3,)."""
+    out = np.empty(6)
+    load_kinematics(_as_state(x), _p(params), out)
+    return out[3:]
+
+
+def load_force(x: np.ndarray, u: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
+    """Force of the load on the vehicle (cable tension at the hook), inertial axes [N]."""
+    out = np.empty(3)
+    load_force_into(
+        _as_state(x), _as_input(u), _p(params), np.empty(ix.NX), np.zeros(ix.NWORK), out
+    )
+    return out
+
+
+def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
+    """R = Rz(psi) Ry(theta) Rx(phi), body FLU -> inertial, shape (3, 3)."""
+    cph, sph = math.cos(phi), math.sin(phi)
+    cth, sth = math.cos(theta), math.sin(theta)
+    cps, sps = math.cos(psi), math.sin(psi)
+    return np.array(
+        [
+            [cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph],
+            [sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph],
+            [-sth, cth * sph, cth * cph],
+        ]
+    )
+
+
+def energy(x: np.ndarray, params: Params) -> float:
+    """Total mechanical energy T + U of vehicle and load [J] (B.2); rotor energy excluded."""
+    x = _as_state(x)
+    v = x[ix.VX : ix.VZ + 1]
+    w = x[ix.P : ix.R + 1]
+    inertia = np.array([params.Ixx, params.Iyy, params.Izz])
+    e = 0.5 * params.m * v @ v + 0.5 * w @ (inertia * w) + params.m * params.g * x[ix.Z]
+    if params.load_attached:
+        kin = np.empty(6)
+        load_kinematics(x, params_array(params), kin)
+        e += 0.5 * params.m_L * kin[3:] @ kin[3:] + params.m_L * params.g * kin[2]
+    return float(e)
+
+
+def hover_input(params: Params) -> np.ndarray:
+    """The input that holds hover (B.4 item 2): u = (m + m_L) g, tau = m_L g (R_H x e3)."""
+    m_L = params.m_L if params.load_attached else 0.0
+    hx, hy, _ = params.hook_offset
+    return np.array([params.total_mass * params.g, m_L * params.g * hy, -m_L * params.g * hx, 0.0])

@@ -1,0 +1,118 @@
+"""Rotor geometry, the mixer and its inverse (thesis eq. 4.12, corrected per physics.md U5/U6).
+
+Rotor positions in body FLU axes: r1 = (-l, 0, 0) rear, r2 = (0, -l, 0) right,
+r3 = (+l, 0, 0) front, r4 = (0, +l, 0) left. Rotors 1 and 3 spin about -z_B, rotors 2 and 4
+about +z_B (U5: the yaw row of 4.12 requires it). Each rotor pushes T_i >= 0 along +z_B and
+reacts with the yaw torque -s_i d T_i. The mixer matrix is derived from this geometry, never
+typed in, and maps thrusts to (u, tau_p, tau_q, tau_r) (the order of INPUT_NAMES).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from slung.plant.layout import P_GAMMA, P_GINV, P_IR, P_B, P_SPIN, P_TMAX
+
+__all__ = [
+    "SPIN",
+    "rotor_positions",
+    "mixer_matrix",
+    "mix",
+    "unmix",
+    "rotor_speeds",
+    "rotor_momentum",
+]
+
+SPIN = np.array([-1.0, 1.0, -1.0, 1.0])
+"""Spin sense s_i of rotors 1..4: +1 spins about +z_B (physics.md U5)."""
+
+
+def rotor_positions(l: float) -> np.ndarray:
+    """Rotor hub positions r_i, shape (4, 3), body FLU axes [m] (physics.md U6)."""
+    return np.array([[-l, 0.0, 0.0], [0.0, -l, 0.0], [l, 0.0, 0.0], [0.0, l, 0.0]])
+
+
+def mixer_matrix(l: float, d: float) -> np.ndarray:
+    """Gamma, shape (4, 4): thrusts [N] -> (u [N], tau_p, tau_q, tau_r [N m]).
+
+    Column i is (1, r_i x e3, -s_i d): the force along +z_B, its moment about the CG and the
+    rotor's reaction torque. Equals eq. 4.12 (rows reordered, columns as thrusts, U6).
+    """
+    r = rotor_positions(l)
+    e3 = np.array([0.0, 0.0, 1.0])
+    gamma = np.empty((4, 4))
+    for i in range(4):
+        gamma[0, i] = 1.0
+        gamma[1:4, i] = np.cross(r[i], e3)
+        gamma[3, i] += -SPIN[i] * d
+    return gamma
+
+
+@njit(cache=True)
+def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
+    """cmd[:] = Gamma @ thrusts, with Gamma from the plant parameter array ``p``."""
+    for i in range(4):
+        s = 0.0
+        for j in range(4):
+            s += p[P_GAMMA + 4 * i + j] * thrusts[j]
+        cmd[i] = s
+
+
+@njit(cache=True)
+def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> None:
+    """thrusts[:] = Gamma^-1 @ cmd, each clipped to [0, thrust_max]; failed rotors give 0."""
+    tmax = p[P_TMAX]
+    for i in range(4):
+        s = 0.0
+        for j in range(4):
+            s += p[P_GINV + 4 * i + j] * cmd[j]
+        if failed[i] != 0.0 or s < 0.0:
+            s = 0.0
+        elif s > tmax:
+            s = tmax
+        thrusts[i] = s
+
+
+@njit(cache=True)
+def net_rotor_momentum(p: np.ndarray, u: float, tau_p: float, tau_q: float, tau_r: float) -> float:
+    """h = I_r sum_i s_i Omega_i [kg m^2/s] along +z_B, from the thrusts the inputs imply (U5)."""
+    if p[P_IR] == 0.0:
+        return 0.0
+    h = 0.0
+    for i in range(4):
+        t = (
+            p[P_GINV + 4 * i] * u
+            + p[P_GINV + 4 * i + 1] * tau_p
+            + p[P_GINV + 4 * i + 2] * tau_q
+            + p[P_GINV + 4 * i + 3] * tau_r
+        )
+        if t > 0.0:
+            h += p[P_SPIN + i] * math.sqrt(t / p[P_B])
+    return p[P_IR] * h
+
+
+# --- Python-level conveniences (vectorised, allocate freely) ---
+
+
+def mix(thrusts: np.ndarray, l: float, d: float) -> np.ndarray:
+    """(u, tau_p, tau_q, tau_r) from rotor thrusts, shape (..., 4)."""
+    return np.asarray(thrusts, dtype=float) @ mixer_matrix(l, d).T
+
+
+def unmix(cmd: np.ndarray, l: float, d: float, thrust_max: float = math.inf) -> np.ndarray:
+    """Rotor thrusts [N] from (u, tau_p, tau_q, tau_r), each clipped to [0, thrust_max]."""
+    t = np.asarray(cmd, dtype=float) @ np.linalg.inv(mixer_matrix(l, d)).T
+    return np.clip(t, 0.0, thrust_max)
+
+
+def rotor_speeds(thrusts: np.ndarray, b: float) -> np.ndarray:
+    """Rotor speeds Omega_i = sqrt(T_i / b) [rad/s] (negative thrusts count as 0)."""
+    return np.sqrt(np.maximum(np.asarray(thrusts, dtype=float), 0.0) / b)
+
+
+def rotor_momentum(thrusts: np.ndarray, b: float, I_r: float) -> np.ndarray:
+    """Net rotor angular momentum along +z_B, I_r sum s_i Omega_i [kg m^2/s] (U5)."""
+    return I_r * rotor_speeds(thrusts, b) @ SPIN
