@@ -63,7 +63,7 @@ class Params(BaseModel):
     I_r: float = Field(3.36e-3, description="rotor moment of inertia [kg m^2] (thesis Table 3.1)")
     k_t: float = Field(0.95, description="translational drag coefficient [N s/m] (thesis Table 3.1)")
     k_r: float = Field(0.105, description="rotational drag coefficient [N m s/rad] (thesis Table 3.1)")
-    g: float = Field(9.81, description="gravitational acceleration [m/s^2] (thesis Table 3.1)")
+    g: float = Field(9.81, description="gravitational acceleration, >= 0 [m/s^2] (thesis Table 3.1)")
     b: float = Field(3.0e-5, description="rotor thrust coefficient T = b Omega^2 [N s^2/rad^2] (assumed)")
     d: float = Field(0.011, description="rotor yaw-torque to thrust ratio [m] (assumed)")
     thrust_max: float = Field(15.0, description="maximum thrust of one rotor [N] (assumed)")
@@ -78,12 +78,12 @@ class Params(BaseModel):
     load_drag: bool = Field(True, description="aerodynamic drag on the load on/off (physics.md L2)")
     load_attached: bool = Field(True, description="whether the slung load hangs from the hook")
 
-    @field_validator("m", "l", "Ixx", "Iyy", "Izz", "g", "b", "thrust_max", "m_L", "L")
+    @field_validator("m", "l", "Ixx", "Iyy", "Izz", "b", "thrust_max", "m_L", "L")
     @classmethod
     def _check_positive(cls, v: float, info: Any) -> float:
         return _positive(v, info)
 
-    @field_validator("I_r", "k_t", "k_r", "d", "rho", "S_L")
+    @field_validator("g", "I_r", "k_t", "k_r", "d", "rho", "S_L")
     @classmethod
     def _check_non_negative(cls, v: float, info: Any) -> float:
         return _non_negative(v, info)

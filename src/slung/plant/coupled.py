@@ -27,7 +27,7 @@ from numba import njit
 from slung.plant import layout as ix
 from slung.plant.rotors import net_rotor_momentum
 
-__all__ = ["deriv", "load_kinematics", "load_force_into"]
+__all__ = ["deriv", "deriv_h", "load_force_into", "load_kinematics"]
 
 
 @njit(cache=True)
@@ -65,6 +65,14 @@ def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray
     p: plant parameter array (layout.P_*), w: scratch array of layout.NWORK floats.
     With the load detached (p[P_LOAD] == 0) the load angles are frozen.
     """
+    deriv_h(x, u, net_rotor_momentum(p, u[0], u[1], u[2], u[3]), p, out, w)
+
+
+@njit(cache=True)
+def deriv_h(
+    x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.ndarray, w: np.ndarray
+) -> None:
+    """:func:`deriv` with the net rotor momentum h_rot [kg m^2/s] given (constant over a step)."""
     m = p[ix.P_M]
     Ixx = p[ix.P_IXX]
     Iyy = p[ix.P_IYY]
@@ -123,7 +131,6 @@ def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray
     out[ix.THETAL] = bd
 
     # body torque: inputs, rotational drag on body rates (U2), gyroscopic torque (U5)
-    h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
     fw0 = u[1] - k_r * wp - wq * h_rot - (Izz - Iyy) * wq * wr  # eq. 3.15 (gyro sign per U5)
     fw1 = u[2] - k_r * wq + wp * h_rot - (Ixx - Izz) * wp * wr  # eq. 3.16
     fw2 = u[3] - k_r * wr - (Iyy - Ixx) * wp * wq  # eq. 3.17

@@ -17,7 +17,7 @@ import numpy as np
 
 from slung.plant import layout as ix
 
-__all__ = ["cable_direction", "to_hook_angles", "from_hook_angles"]
+__all__ = ["cable_direction", "from_hook_angles", "to_hook_angles"]
 
 
 def _rot(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np.ndarray:

@@ -16,14 +16,14 @@ from slung.plant.coupled import deriv, load_force_into, load_kinematics
 from slung.plant.rotors import SPIN, mixer_matrix
 
 __all__ = [
-    "params_array",
     "dynamics",
-    "load_position",
-    "load_velocity",
-    "load_force",
-    "rotation",
     "energy",
     "hover_input",
+    "load_force",
+    "load_position",
+    "load_velocity",
+    "params_array",
+    "rotation",
 ]
 
 
@@ -103,9 +103,7 @@ def load_velocity(x: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
 def load_force(x: np.ndarray, u: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
     """Force of the load on the vehicle (cable tension at the hook), inertial axes [N]."""
     out = np.empty(3)
-    load_force_into(
-        _as_state(x), _as_input(u), _p(params), np.empty(ix.NX), np.zeros(ix.NWORK), out
-    )
+    load_force_into(_as_state(x), _as_input(u), _p(params), np.empty(ix.NX), np.zeros(ix.NWORK), out)
     return out
 
 

@@ -14,16 +14,16 @@ import math
 import numpy as np
 from numba import njit
 
-from slung.plant.layout import P_GAMMA, P_GINV, P_IR, P_B, P_SPIN, P_TMAX
+from slung.plant.layout import P_B, P_GAMMA, P_GINV, P_IR, P_SPIN, P_TMAX
 
 __all__ = [
     "SPIN",
-    "rotor_positions",
-    "mixer_matrix",
     "mix",
-    "unmix",
-    "rotor_speeds",
+    "mixer_matrix",
     "rotor_momentum",
+    "rotor_positions",
+    "rotor_speeds",
+    "unmix",
 ]
 
 SPIN = np.array([-1.0, 1.0, -1.0, 1.0])

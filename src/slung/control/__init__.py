@@ -1,0 +1,6 @@
+"""Controllers: the contract, the built-in kernels and their Python wrappers."""
+
+from slung.control.base import Controller
+from slung.control.hover import HoverController, HoverGains
+
+__all__ = ["Controller", "HoverController", "HoverGains"]

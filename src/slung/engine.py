@@ -1,0 +1,192 @@
+"""The compiled simulation loop: fixed-step RK4, sampled controller, mixer, events, status.
+
+Everything per step runs here over preallocated flat float64 arrays; nothing allocates inside
+the loop. The loop can run to the end in one call (built-in controllers, dispatched by kind) or
+stop at each control sample and hand back to Python (external controllers): both use this one
+loop, so the semantics are identical.
+
+Ground contact (docs/engine.md): the ground is the plane z = 0 for the vehicle's CG. A vehicle
+resting there stays put (velocities and rates zero) until a step would lift it. An airborne
+vehicle reaching z <= 0 has landed if |vz| <= land_vz, horizontal speed <= land_vh and tilt
+<= land_tilt, else crashed; either ends the run. A load reaching z_L <= 0 ends the run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from slung.control.base import controller_step
+from slung.plant import layout as ix
+from slung.plant.coupled import deriv_h, load_force_into
+from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
+from slung.status import SimStatus
+from slung.trajectory.segments import evaluate_into
+
+__all__ = ["ES", "LIM", "NES", "rk4_step", "run_loop"]
+
+# limits array
+LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND = range(7)
+LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground")
+
+# engine state (persists between calls of run_loop)
+ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = range(5)
+ES = ("k", "n_logged", "on_ground", "status", "done")
+NES = 5
+
+_COMPLETED = int(SimStatus.COMPLETED)
+_LANDED = int(SimStatus.LANDED)
+_CRASHED = int(SimStatus.CRASHED)
+_LOAD_GROUND = int(SimStatus.LOAD_GROUND_STRIKE)
+_DIVERGED = int(SimStatus.DIVERGED)
+_ATT = int(SimStatus.ATTITUDE_LIMIT)
+_CABLE = int(SimStatus.CABLE_LIMIT)
+
+
+@njit(cache=True)
+def rk4_step(
+    x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, dt: float, xn: np.ndarray,
+    ks: np.ndarray, w: np.ndarray,
+) -> None:  # fmt: skip
+    """Classical RK4 over one step dt [s] with inputs held: xn = x(t + dt). ks: (5, 16) scratch."""
+    k1 = ks[0]
+    k2 = ks[1]
+    k3 = ks[2]
+    k4 = ks[3]
+    xt = ks[4]
+    deriv_h(x, u, h_rot, p, k1, w)
+    for i in range(ix.NX):
+        xt[i] = x[i] + 0.5 * dt * k1[i]
+    deriv_h(xt, u, h_rot, p, k2, w)
+    for i in range(ix.NX):
+        xt[i] = x[i] + 0.5 * dt * k2[i]
+    deriv_h(xt, u, h_rot, p, k3, w)
+    for i in range(ix.NX):
+        xt[i] = x[i] + dt * k3[i]
+    deriv_h(xt, u, h_rot, p, k4, w)
+    for i in range(ix.NX):
+        xn[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True)
+def _load_z(x: np.ndarray, p: np.ndarray) -> float:
+    sth = math.sin(x[ix.THETA])
+    cth = math.cos(x[ix.THETA])
+    hook_z = -sth * p[ix.P_HX] + cth * math.sin(x[ix.PHI]) * p[ix.P_HY]
+    hook_z += cth * math.cos(x[ix.PHI]) * p[ix.P_HZ]
+    return x[ix.Z] + hook_z - p[ix.P_L] * math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
+
+
+@njit(cache=True)
+def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
+    """Status code of limit violations at state x, or -1 when all is well."""
+    for i in range(ix.NX):
+        if not (abs(x[i]) <= lim[LIM_BOUND]):  # catches NaN
+            return _DIVERGED
+    if abs(x[ix.PHI]) > lim[LIM_ATT] or abs(x[ix.THETA]) > lim[LIM_ATT]:
+        return _ATT
+    if p[ix.P_LOAD] != 0.0:
+        if abs(x[ix.PHIL]) > lim[LIM_CABLE] or abs(x[ix.THETAL]) > lim[LIM_CABLE]:
+            return _CABLE
+        if lim[LIM_GROUND] != 0.0 and _load_z(x, p) <= 0.0:
+            return _LOAD_GROUND
+    return -1
+
+
+@njit(cache=True)
+def run_loop(
+    x: np.ndarray, p: np.ndarray, kind: int, c: np.ndarray, cstate: np.ndarray,
+    ref_table: np.ndarray, dt: float, n_steps: int, ctrl_every: int, log_every: int,
+    fail_time: np.ndarray, lim: np.ndarray, es: np.ndarray, cmd: np.ndarray, aux: np.ndarray,
+    k_stop: int, scratch: np.ndarray, ks: np.ndarray,
+    t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
+    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray,
+) -> None:  # fmt: skip
+    """Advance the closed loop from step es[ES_K] until k_stop, the end, or a terminal event.
+
+    x is updated in place. For kind >= 0 the built-in controller is sampled every ctrl_every
+    steps; for kind < 0 the loop returns at the next control sample with es[ES_K] there, so
+    that the caller can set cmd (and call again). Logging every log_every steps records the
+    state at t_k and the inputs held over [t_k, t_k+1).
+    """
+    w = scratch[0 : ix.NWORK]
+    xn = scratch[ix.NWORK : ix.NWORK + ix.NX]
+    ref = scratch[ix.NWORK + ix.NX : ix.NWORK + ix.NX + 12]
+    thrusts = scratch[ix.NWORK + ix.NX + 12 : ix.NWORK + ix.NX + 16]
+    u = scratch[ix.NWORK + ix.NX + 16 : ix.NWORK + ix.NX + 20]
+    failed = scratch[ix.NWORK + ix.NX + 20 : ix.NWORK + ix.NX + 24]
+    fl = scratch[ix.NWORK + ix.NX + 24 : ix.NWORK + ix.NX + 27]
+    xd = ks[4]
+    k = int(es[ES_K])
+    while k < n_steps and es[ES_DONE] == 0.0:
+        t = k * dt
+        evaluate_into(ref_table, t, ref)
+        if k % ctrl_every == 0:
+            if kind < 0 and k != k_stop:
+                break  # hand back to Python for an external controller sample
+            if kind >= 0:
+                controller_step(kind, c, cstate, t, x, ref, cmd, aux)
+        for i in range(4):
+            failed[i] = 1.0 if t >= fail_time[i] else 0.0
+        unmix_into(p, cmd, failed, thrusts)  # thrust limits and failed rotors
+        mix_into(p, thrusts, u)
+        if k % log_every == 0:
+            _log(int(es[ES_NLOG]), t, x, u, thrusts, ref, aux, p, fl, xd, w,
+                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log)  # fmt: skip
+            es[ES_NLOG] += 1.0
+        h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
+        rk4_step(x, u, h_rot, p, dt, xn, ks, w)
+        k += 1
+        status = -1
+        if es[ES_ON_GROUND] != 0.0:
+            if xn[ix.Z] > 0.0:  # lift-off
+                es[ES_ON_GROUND] = 0.0
+                for i in range(ix.NX):
+                    x[i] = xn[i]
+            else:  # keep resting: position and attitude held, no motion
+                for i in range(ix.VX, ix.R + 1):
+                    x[i] = 0.0
+        else:
+            if lim[LIM_GROUND] != 0.0 and xn[ix.Z] <= 0.0:
+                vh = math.sqrt(xn[ix.VX] ** 2 + xn[ix.VY] ** 2)
+                tilt = math.acos(max(-1.0, min(1.0, math.cos(xn[ix.PHI]) * math.cos(xn[ix.THETA]))))
+                slow = -xn[ix.VZ] <= lim[LIM_VZ] and vh <= lim[LIM_VH]
+                status = _LANDED if slow and tilt <= lim[LIM_TILT] else _CRASHED
+            for i in range(ix.NX):
+                x[i] = xn[i]
+            if status < 0:
+                status = _check(x, p, lim)
+        if status >= 0 or k == n_steps:
+            es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)
+            es[ES_DONE] = 1.0
+            # final sample: the state where the run ended, inputs as last held
+            evaluate_into(ref_table, k * dt, ref)
+            _log(int(es[ES_NLOG]), k * dt, x, u, thrusts, ref, aux, p, fl, xd, w,
+                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log)  # fmt: skip
+            es[ES_NLOG] += 1.0
+    es[ES_K] = float(k)
+
+
+@njit(cache=True)
+def _log(
+    j: int, t: float, x: np.ndarray, u: np.ndarray, thrusts: np.ndarray, ref: np.ndarray,
+    aux: np.ndarray, p: np.ndarray, fl: np.ndarray, xd: np.ndarray, w: np.ndarray,
+    t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
+    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray,
+) -> None:  # fmt: skip
+    if j >= t_log.shape[0]:
+        return
+    t_log[j] = t
+    for i in range(ix.NX):
+        x_log[j, i] = x[i]
+    for i in range(4):
+        u_log[j, i] = u[i]
+        T_log[j, i] = thrusts[i]
+        aux_log[j, i] = aux[i]
+    for i in range(12):
+        ref_log[j, i] = ref[i]
+    load_force_into(x, u, p, xd, w, fl)
+    for i in range(3):
+        F_log[j, i] = fl[i]

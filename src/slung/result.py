@@ -1,0 +1,95 @@
+"""Simulation results: an xarray.Dataset over ``time`` with named signals, saved as netCDF."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from slung.params import Params
+from slung.status import SimStatus
+
+__all__ = ["UNITS", "Result", "load_result"]
+
+UNITS = {
+    "x": "m", "y": "m", "z": "m", "phi": "rad", "theta": "rad", "psi": "rad",
+    "phiL": "rad", "thetaL": "rad", "vx": "m/s", "vy": "m/s", "vz": "m/s",
+    "p": "rad/s", "q": "rad/s", "r": "rad/s", "dphiL": "rad/s", "dthetaL": "rad/s",
+    "u": "N", "tau_p": "N m", "tau_q": "N m", "tau_r": "N m",
+    "T1": "N", "T2": "N", "T3": "N", "T4": "N", "Fx": "N", "Fy": "N", "Fz": "N",
+    "phiL_H": "rad", "thetaL_H": "rad", "dphiL_H": "rad/s", "dthetaL_H": "rad/s",
+    "x_ref": "m", "y_ref": "m", "z_ref": "m", "psi_ref": "rad",
+    "vx_ref": "m/s", "vy_ref": "m/s", "vz_ref": "m/s", "dpsi_ref": "rad/s",
+    "ax_ref": "m/s^2", "ay_ref": "m/s^2", "az_ref": "m/s^2", "ddpsi_ref": "rad/s^2",
+    "phi_d": "rad", "theta_d": "rad",
+}  # fmt: skip
+
+
+class Result:
+    """One run: ``dataset`` (xarray), ``status`` (:class:`SimStatus`) and the parameters used."""
+
+    def __init__(self, dataset: xr.Dataset) -> None:
+        self.dataset = dataset
+
+    @property
+    def status(self) -> SimStatus:
+        return SimStatus[self.dataset.attrs["status"]]
+
+    @property
+    def message(self) -> str:
+        return str(self.dataset.attrs["status_message"])
+
+    @property
+    def params(self) -> Params:
+        return Params(**json.loads(self.dataset.attrs["params"]))
+
+    @property
+    def scenario(self) -> dict[str, Any]:
+        return json.loads(self.dataset.attrs["scenario"])
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.dataset[name].values
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.dataset["time"].values
+
+    def metrics(self) -> dict[str, float]:
+        """Figures of merit: tracking errors [m], peak swing [rad], peak thrust [N], end time [s]."""
+        ds = self.dataset
+        out: dict[str, float] = {"t_end": float(ds["time"].values[-1])}
+        if "x_ref" in ds:
+            e = np.sqrt(
+                (ds["x"] - ds["x_ref"]) ** 2 + (ds["y"] - ds["y_ref"]) ** 2 + (ds["z"] - ds["z_ref"]) ** 2
+            ).values
+            out["rms_position_error"] = float(np.sqrt(np.mean(e**2)))
+            out["max_position_error"] = float(np.max(e))
+        if self.params.load_attached:
+            swing = np.hypot(ds["phiL"].values, ds["thetaL"].values)
+            out["max_swing"] = float(np.max(swing))
+        out["max_rotor_thrust"] = float(max(ds[f"T{i}"].values.max() for i in range(1, 5)))
+        return out
+
+    def save(self, path: str | Path) -> Path:
+        """Write netCDF4 (h5netcdf) to ``path``; written to a temporary file, then renamed."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".part")
+        self.dataset.to_netcdf(tmp, engine="h5netcdf")
+        tmp.replace(path)
+        return path
+
+    def __repr__(self) -> str:
+        return f"Result(status={self.status.name}, t_end={self.time[-1]:.3f} s, n={self.time.size})"
+
+
+def load_result(path: str | Path) -> Result:
+    """Read a result saved with :meth:`Result.save`."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no result file {path}")
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return Result(ds.load())

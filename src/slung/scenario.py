@@ -1,0 +1,185 @@
+"""Scenarios: what to simulate, as validated TOML files (pydantic, unknown keys rejected).
+
+A scenario names the plant parameters, the controller (with its own nominal parameters, which
+may differ from the plant's), the reference, the initial state, the step sizes, events and
+limits. Bundled scenarios live in ``slung/scenarios/*.toml``; ``load(name_or_path)`` reads one.
+All quantities are SI, angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from slung.control.hover import HoverGains
+from slung.params import Params, ParamsError, format_validation_error
+
+__all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "load"]
+
+_STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+Vec3 = tuple[float, float, float]
+Vec2 = tuple[float, float]
+
+
+class ScenarioError(ParamsError):
+    """A scenario that cannot be read or is invalid; the message names the field and the rule."""
+
+
+class InitialState(BaseModel):
+    """Initial state; the load angles are inertial (physics.md L5)."""
+
+    model_config = _STRICT
+    position: Vec3 = Field((0.0, 0.0, 0.0), description="CG position x, y, z [m]")
+    velocity: Vec3 = Field((0.0, 0.0, 0.0), description="CG velocity [m/s]")
+    attitude: Vec3 = Field((0.0, 0.0, 0.0), description="phi, theta, psi [rad]")
+    rates: Vec3 = Field((0.0, 0.0, 0.0), description="body rates p, q, r [rad/s]")
+    load_angles: Vec2 = Field((0.0, 0.0), description="phiL, thetaL [rad]")
+    load_rates: Vec2 = Field((0.0, 0.0), description="dphiL, dthetaL [rad/s]")
+
+
+class ControllerSpec(BaseModel):
+    """Which controller flies, its gains, and what it believes about the vehicle."""
+
+    model_config = _STRICT
+    kind: Literal["hover"] = Field("hover", description="controller name")
+    gains: HoverGains = Field(default_factory=HoverGains, description="controller gains")
+    nominal: dict[str, Any] = Field(
+        default_factory=dict,
+        description="overrides of the plant parameters that the controller believes (its own copy)",
+    )
+
+
+class TrajectorySpec(BaseModel):
+    """The reference: hold a point, or a route of minimum-jerk legs with dwells."""
+
+    model_config = _STRICT
+    kind: Literal["hold", "route"] = Field("hold", description="reference type")
+    start: Vec3 = Field((0.0, 0.0, 0.0), description="start / hold position [m]")
+    psi: float = Field(0.0, description="yaw reference [rad]")
+    waypoints: list[Vec3] = Field(default_factory=list, description="route waypoints [m]")
+    leg_durations: list[float] = Field(default_factory=list, description="leg durations [s]")
+    dwells: list[float] = Field(default_factory=list, description="hover after each leg [s]")
+    t_start: float = Field(0.0, ge=0, description="hold the start until this time [s]")
+
+    @model_validator(mode="after")
+    def _check_route(self) -> TrajectorySpec:
+        if self.kind == "route":
+            n = len(self.waypoints)
+            if n == 0 or len(self.leg_durations) != n or len(self.dwells) != n:
+                raise ValueError(
+                    "a route needs waypoints, leg_durations and dwells of equal, non-zero length"
+                )
+            if any(not d > 0 for d in self.leg_durations) or any(d < 0 for d in self.dwells):
+                raise ValueError("leg_durations must be > 0 s and dwells >= 0 s")
+        return self
+
+
+class RotorFailure(BaseModel):
+    """A rotor that stops producing thrust from ``time`` on."""
+
+    model_config = _STRICT
+    rotor: int = Field(..., ge=1, le=4, description="rotor number 1..4 (physics.md U6)")
+    time: float = Field(..., ge=0, description="failure time [s]")
+
+
+class Events(BaseModel):
+    model_config = _STRICT
+    rotor_failure: RotorFailure | None = Field(None, description="complete loss of one rotor")
+
+
+class Limits(BaseModel):
+    """Run-ending limits and the touchdown thresholds (docs/engine.md)."""
+
+    model_config = _STRICT
+    att_max: float = Field(math.radians(80), gt=0, lt=math.pi / 2, description="|phi|, |theta| [rad]")
+    cable_max: float = Field(math.radians(80), gt=0, lt=math.pi / 2, description="|load angle| [rad]")
+    land_vz: float = Field(1.0, gt=0, description="max sink rate at touchdown for a landing [m/s]")
+    land_vh: float = Field(1.0, gt=0, description="max horizontal speed at touchdown [m/s]")
+    land_tilt: float = Field(math.radians(15), gt=0, description="max tilt at touchdown [rad]")
+    bound: float = Field(1e6, gt=0, description="any |state| beyond this counts as divergence")
+    ground: bool = Field(True, description="ground contact at z = 0 on/off")
+
+
+class Scenario(BaseModel):
+    """A complete, validated simulation set-up."""
+
+    model_config = _STRICT
+    name: str = Field("custom", description="short name")
+    description: str = Field("", description="one line for `slung scenarios`")
+    duration: float = Field(..., gt=0, description="simulated time [s]")
+    dt: float = Field(1e-3, gt=0, le=0.05, description="RK4 step [s]")
+    control_period: float = Field(1e-3, gt=0, description="controller sample period [s]")
+    log_period: float = Field(0.01, gt=0, description="logging period [s]")
+    params: Params = Field(default_factory=Params, description="plant parameters")
+    initial: InitialState = Field(default_factory=InitialState)
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    trajectory: TrajectorySpec = Field(default_factory=TrajectorySpec)
+    events: Events = Field(default_factory=Events)
+    limits: Limits = Field(default_factory=Limits)
+
+    @model_validator(mode="after")
+    def _check(self) -> Scenario:
+        for name in ("control_period", "log_period"):
+            ratio = getattr(self, name) / self.dt
+            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+                raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
+        if self.initial.position[2] < 0.0:
+            raise ValueError("initial.position: the vehicle cannot start below the ground (z < 0)")
+        return self
+
+    @property
+    def nominal_params(self) -> Params:
+        """The parameters the controller believes: the plant's with ``controller.nominal``."""
+        try:
+            return self.params.replace(**self.controller.nominal)
+        except ParamsError as exc:
+            raise ScenarioError(f"controller.nominal: {exc}") from None
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "scenario") -> Scenario:
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise ScenarioError(f"{source}: " + format_validation_error(exc)) from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ScenarioError(f"cannot read scenario {path}: {exc}") from None
+        data.setdefault("name", path.stem)
+        return cls.from_dict(data, source=str(path))
+
+
+def bundled() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    files = resources.files("slung.scenarios").iterdir()
+    return sorted(f.name[:-5] for f in files if f.name.endswith(".toml"))
+
+
+def load(name_or_path: str | Path) -> Scenario:
+    """A bundled scenario by name, or a scenario TOML file by path."""
+    s = str(name_or_path)
+    if s in bundled():
+        res = resources.files("slung.scenarios").joinpath(f"{s}.toml")
+        data = tomllib.loads(res.read_text())
+        data.setdefault("name", s)
+        return Scenario.from_dict(data, source=f"bundled scenario {s}")
+    path = Path(s)
+    if path.suffix == ".toml" or path.exists():
+        if not path.exists():
+            raise ScenarioError(f"no scenario file {path}")
+        return Scenario.from_toml(path)
+    raise ScenarioError(f"unknown scenario {s!r}; bundled: {', '.join(bundled())}")
+
+
+def describe_bundled() -> list[tuple[str, str]]:
+    """(name, one-line description) of each bundled scenario."""
+    return [(n, load(n).description) for n in bundled()]

@@ -1,0 +1,183 @@
+"""``simulate``: build the flat arrays from a validated scenario once, run the compiled loop."""
+
+from __future__ import annotations
+
+import json
+import math
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from slung.control.base import EXTERNAL, NAUX, Controller
+from slung.control.hover import HoverController
+from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, run_loop
+from slung.plant import layout as ix
+from slung.plant.load import to_hook_angles
+from slung.plant.model import params_array
+from slung.result import UNITS, Result
+from slung.scenario import Scenario, ScenarioError, load
+from slung.status import SimStatus
+from slung.trajectory import REF_NAMES, Reference, hold, route
+
+__all__ = ["build_controller", "build_reference", "initial_state", "simulate"]
+
+
+def _version() -> str:
+    try:
+        return version("slung")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0+unknown"
+
+
+def initial_state(sc: Scenario) -> np.ndarray:
+    """The 16-entry initial state of a scenario (STATE_NAMES order)."""
+    i = sc.initial
+    return np.array(
+        [*i.position, *i.attitude, *i.load_angles, *i.velocity, *i.rates, *i.load_rates],
+        dtype=float,
+    )
+
+
+def build_controller(sc: Scenario) -> Controller:
+    """The scenario's controller, on the controller's nominal parameters."""
+    if sc.controller.kind == "hover":
+        return HoverController(sc.nominal_params, sc.controller.gains)
+    raise ScenarioError(f"controller.kind: unknown controller {sc.controller.kind!r}")  # pragma: no cover
+
+
+def build_reference(sc: Scenario) -> Reference:
+    """The scenario's reference trajectory."""
+    tr = sc.trajectory
+    if tr.kind == "hold":
+        return hold(tr.start, tr.psi, sc.duration)
+    return route(tr.start, tr.waypoints, tr.leg_durations, tr.dwells, tr.psi, tr.t_start)
+
+
+def _check_initial(x0: np.ndarray, sc: Scenario) -> None:
+    from slung.plant.model import load_position
+
+    if x0.shape != (ix.NX,):
+        raise ScenarioError(f"initial state must have {ix.NX} entries, got shape {x0.shape}")
+    bad = [n for n, v in zip(ix.STATE_NAMES, x0, strict=True) if not math.isfinite(v)]
+    if bad:
+        raise ScenarioError(f"initial state: non-finite value in {', '.join(bad)}")
+    if x0[ix.Z] < 0.0:
+        raise ScenarioError("initial state: the vehicle cannot start below the ground (z < 0)")
+    if sc.params.load_attached and sc.limits.ground:
+        z_load = load_position(x0, sc.params)[2]
+        if z_load <= 0.0:
+            raise ScenarioError(
+                f"initial state: the load would start at z = {z_load:.3f} m, on or below the ground; "
+                "the model has no resting load or slack cable, so start higher (z > L + hook drop)"
+            )
+
+
+def simulate(
+    scenario: Scenario | str | Path,
+    *,
+    controller: Controller | None = None,
+    reference: Reference | None = None,
+    x0: np.ndarray | None = None,
+) -> Result:
+    """Run one scenario and return its :class:`Result`.
+
+    scenario: a :class:`Scenario`, a bundled name or a TOML path. Keyword options replace the
+    scenario's controller (any object with ``init``/``step``), reference or initial state.
+    A crash or divergence is a result (see ``result.status``), not an exception; invalid
+    input raises :class:`ScenarioError` with one clear line.
+    """
+    sc = scenario if isinstance(scenario, Scenario) else load(scenario)
+    ctrl = controller if controller is not None else build_controller(sc)
+    ref = reference if reference is not None else build_reference(sc)
+    x = initial_state(sc) if x0 is None else np.array(x0, dtype=float)
+    _check_initial(x, sc)
+
+    p = params_array(sc.params)
+    dt = sc.dt
+    n_steps = round(sc.duration / dt)
+    ctrl_every = round(sc.control_period / dt)
+    log_every = round(sc.log_period / dt)
+    n_log = n_steps // log_every + 2
+    kind = int(getattr(ctrl, "kind", EXTERNAL))
+    c = ctrl.parameters() if kind >= 0 else np.zeros(0)
+    cstate = np.ascontiguousarray(ctrl.init(sc.nominal_params), dtype=float)
+    fail_time = np.full(4, np.inf)
+    if sc.events.rotor_failure is not None:
+        fail_time[sc.events.rotor_failure.rotor - 1] = sc.events.rotor_failure.time
+    lim_spec = sc.limits
+    lim = np.array(
+        [
+            lim_spec.att_max, lim_spec.cable_max, lim_spec.land_vz, lim_spec.land_vh,
+            lim_spec.land_tilt, lim_spec.bound, 1.0 if lim_spec.ground else 0.0,
+        ]
+    )  # fmt: skip
+    es = np.zeros(NES)
+    es[ES_ON_GROUND] = 1.0 if (lim_spec.ground and x[ix.Z] <= 0.0) else 0.0
+    cmd = np.zeros(4)
+    aux = np.zeros(NAUX)
+    scratch = np.zeros(ix.NWORK + ix.NX + 32)
+    ks = np.zeros((5, ix.NX))
+    logs = (
+        np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
+        np.zeros((n_log, 3)), np.zeros((n_log, 12)), np.zeros((n_log, NAUX)),
+    )  # fmt: skip
+    table = np.ascontiguousarray(ref.table, dtype=float)
+    args = (p, kind, c, cstate, table, dt, n_steps, ctrl_every, log_every, fail_time, lim, es)
+
+    if kind >= 0:
+        run_loop(x, *args, cmd, aux, -1, scratch, ks, *logs)
+    else:
+        ref_now = np.empty(12)
+        from slung.trajectory.segments import evaluate_into
+
+        while es[ES_DONE] == 0.0:
+            k = int(es[ES_K])
+            t = k * dt
+            evaluate_into(table, t, ref_now)
+            cstate, new_cmd = ctrl.step(cstate, t, x.copy(), ref_now.copy())
+            cmd[:] = np.asarray(new_cmd, dtype=float)
+            run_loop(x, *args, cmd, aux, k, scratch, ks, *logs)
+    n = int(es[ES_NLOG])
+    status = SimStatus(int(es[ES_STATUS]))
+    return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()))
+
+
+def _to_result(
+    sc: Scenario,
+    status: SimStatus,
+    n: int,
+    logs: tuple[np.ndarray, ...],
+    aux_names: tuple[str, ...],
+) -> Result:
+    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log = (a[:n] for a in logs)
+    data: dict[str, np.ndarray] = {}
+    for i, name in enumerate(ix.STATE_NAMES):
+        data[name] = x_log[:, i]
+    for i, name in enumerate(ix.INPUT_NAMES):
+        data[name] = u_log[:, i]
+    for i in range(4):
+        data[f"T{i + 1}"] = T_log[:, i]
+    for i, name in enumerate(("Fx", "Fy", "Fz")):
+        data[name] = F_log[:, i]
+    if sc.params.load_attached:
+        hook = to_hook_angles(x_log)
+        for i, name in enumerate(("phiL_H", "thetaL_H", "dphiL_H", "dthetaL_H")):
+            data[name] = hook[:, i]
+    for i, name in enumerate(REF_NAMES):
+        data[name] = ref_log[:, i]
+    for i, name in enumerate(aux_names):
+        data[name] = aux_log[:, i]
+    ds = xr.Dataset(
+        {k: ("time", v, {"units": UNITS.get(k, "")}) for k, v in data.items()},
+        coords={"time": ("time", t_log, {"units": "s"})},
+        attrs={
+            "status": status.name,
+            "status_message": status.message,
+            "params": json.dumps(sc.params.model_dump()),
+            "scenario": sc.model_dump_json(),
+            "slung_version": _version(),
+        },
+    )
+    return Result(ds)

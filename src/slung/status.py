@@ -1,0 +1,48 @@
+"""How a run ended: an enum whose members carry a sentence for the user."""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+__all__ = ["SimStatus"]
+
+
+class SimStatus(IntEnum):
+    """Termination reason of a simulation. ``status.message`` explains it in one sentence."""
+
+    COMPLETED = 0
+    LANDED = 1
+    CRASHED = 2
+    LOAD_GROUND_STRIKE = 3
+    DIVERGED = 4
+    ATTITUDE_LIMIT = 5
+    CABLE_LIMIT = 6
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[self]
+
+    @property
+    def ok(self) -> bool:
+        """True for a run that ended as planned (completed or landed)."""
+        return self in (SimStatus.COMPLETED, SimStatus.LANDED)
+
+
+_MESSAGES = {
+    SimStatus.COMPLETED: "The run reached its end time with the vehicle airborne and in limits.",
+    SimStatus.LANDED: "The vehicle touched down slowly and level: landed.",
+    SimStatus.CRASHED: (
+        "The vehicle hit the ground too fast or too tilted: crashed "
+        "(see the touchdown limits in docs/engine.md)."
+    ),
+    SimStatus.LOAD_GROUND_STRIKE: (
+        "The slung load reached the ground; the model has no slack cable or resting load, "
+        "so the run stops here."
+    ),
+    SimStatus.DIVERGED: (
+        "The state became non-finite or unbounded: the simulation diverged "
+        "(try a smaller step or gentler gains)."
+    ),
+    SimStatus.ATTITUDE_LIMIT: "Roll or pitch exceeded the attitude limit: the vehicle lost control.",
+    SimStatus.CABLE_LIMIT: "A load angle exceeded the cable-angle limit: the load swung out of bounds.",
+}
