@@ -190,3 +190,24 @@ def _log(
     load_force_into(x, u, p, xd, w, fl)
     for i in range(3):
         F_log[j, i] = fl[i]
+
+
+@njit(cache=True)
+def _integrate(x0: np.ndarray, u: np.ndarray, p: np.ndarray, dt: float, out: np.ndarray) -> None:
+    h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
+    ks = np.zeros((5, ix.NX))
+    w = np.zeros(ix.NWORK)
+    for i in range(ix.NX):
+        out[0, i] = x0[i]
+    for k in range(out.shape[0] - 1):
+        rk4_step(out[k], u, h_rot, p, dt, out[k + 1], ks, w)
+
+
+def integrate_open_loop(x0: np.ndarray, u: np.ndarray, p: np.ndarray, dt: float, n_steps: int) -> np.ndarray:
+    """RK4 with constant inputs u and no ground or limits: states at 0, dt, ..., shape (n+1, 16).
+
+    p: plant parameter array (``slung.plant.params_array``). For analysis and tests.
+    """
+    out = np.empty((n_steps + 1, ix.NX))
+    _integrate(np.asarray(x0, dtype=float), np.asarray(u, dtype=float), p, float(dt), out)
+    return out

@@ -24,12 +24,12 @@ def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
     """One line per problem: ``field: rule``, without pydantic's boilerplate."""
     lines = []
     for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
+        loc = ".".join(str(p) for p in err["loc"])
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
             msg = "unknown key (not a parameter of this table)"
         msg = msg.removeprefix("Value error, ")
-        lines.append(f"{prefix}{loc}: {msg}")
+        lines.append(f"{prefix}{loc}: {msg}" if loc else f"{prefix}{msg}")
     return "; ".join(lines)
 
 

@@ -127,8 +127,8 @@ def deriv_h(
     out[ix.PHI] = wp + wq * sph * tth + wr * cph * tth
     out[ix.THETA] = wq * cph - wr * sph
     out[ix.PSI] = (wq * sph + wr * cph) / cth
-    out[ix.PHIL] = ad
-    out[ix.THETAL] = bd
+    out[ix.PHIL] = ad if attached else 0.0
+    out[ix.THETAL] = bd if attached else 0.0
 
     # body torque: inputs, rotational drag on body rates (U2), gyroscopic torque (U5)
     fw0 = u[1] - k_r * wp - wq * h_rot - (Izz - Iyy) * wq * wr  # eq. 3.15 (gyro sign per U5)

@@ -1,0 +1,30 @@
+"""Shared helpers for the physics tests."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from slung import Params
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def plant_vectors() -> dict:
+    return json.loads((DATA / "plant_vectors.json").read_text())
+
+
+def random_state(rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
+    """A random state away from singularities (|theta|, |thetaL| < 0.6 rad)."""
+    x = rng.uniform(-1.0, 1.0, 16) * scale
+    x[2] = abs(x[2]) + 5.0
+    x[3:8] = rng.uniform(-0.6, 0.6, 5)
+    return x
+
+
+def no_drag(**kw) -> Params:
+    return Params(k_t=0.0, k_r=0.0, load_drag=False, **kw)
