@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import no_drag, random_state
 from scipy.integrate import solve_ivp
 from scipy.signal import find_peaks
 
+from conftest import no_drag, random_state
 from slung import Params
 from slung.engine import integrate_open_loop
 from slung.plant import (
