@@ -32,8 +32,8 @@ _LAZY = {
     "Scenario": ("slung.scenario", "Scenario"),
     "ScenarioError": ("slung.scenario", "ScenarioError"),
     "SimStatus": ("slung.status", "SimStatus"),
-    "simulate": ("slung.simulate", "simulate"),
-    "scenarios": ("slung.scenario", None),
+    "simulate": ("slung.simulation", "simulate"),
+    "scenarios": ("slung.scenarios", None),
     "plant": ("slung.plant", None),
 }
 

@@ -27,7 +27,7 @@ def run(
 ) -> None:
     """Run one scenario and write DIR/result.nc."""
     from slung.params import ParamsError
-    from slung.simulate import simulate
+    from slung.simulation import simulate
 
     try:
         result = simulate(scenario)

@@ -20,6 +20,9 @@ class ParamsError(ValueError):
     """Invalid parameters or configuration; the message names the field and the rule."""
 
 
+_NESTED = "invalid parameters: "
+
+
 def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
     """One line per problem: ``field: rule``, without pydantic's boilerplate."""
     lines = []
@@ -29,6 +32,10 @@ def format_validation_error(exc: ValidationError, prefix: str = "") -> str:
         if err["type"] == "extra_forbidden":
             msg = "unknown key (not a parameter of this table)"
         msg = msg.removeprefix("Value error, ")
+        if msg.startswith(_NESTED):  # a nested Params reports its own fields: re-root them
+            for part in msg.removeprefix(_NESTED).split("; "):
+                lines.append(f"{prefix}{loc}.{part}" if loc else f"{prefix}{part}")
+            continue
         lines.append(f"{prefix}{loc}: {msg}" if loc else f"{prefix}{msg}")
     return "; ".join(lines)
 
@@ -102,7 +109,7 @@ class Params(BaseModel):
         try:
             super().__init__(**data)
         except ValidationError as exc:
-            raise ParamsError("invalid parameters: " + format_validation_error(exc)) from None
+            raise ParamsError(_NESTED + format_validation_error(exc)) from None
 
     @property
     def total_mass(self) -> float:

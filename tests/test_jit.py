@@ -1,0 +1,48 @@
+"""NUMBA_DISABLE_JIT=1 runs the same code as plain Python and gives the same numbers."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+
+SCRIPT = textwrap.dedent(
+    """
+    import sys
+    import numpy as np
+    import slung
+    from slung.scenario import Scenario, load
+
+    data = load("hover").model_dump()
+    data.update(duration=0.3, log_period=0.001)
+    data["initial"].update(position=(0.4, -0.2, 5.0), load_angles=(0.2, -0.1), rates=(0.1, 0.0, 0.2))
+    data["events"] = {"rotor_failure": {"rotor": 3, "time": 0.2}}
+    r = slung.simulate(Scenario.from_dict(data))
+    rng = np.random.default_rng(0)
+    xs = rng.uniform(-0.5, 0.5, (20, 16))
+    us = rng.uniform(0.0, 30.0, (20, 4))
+    p = slung.plant.params_array(slung.Params(I_r=3.36e-3))
+    d = np.array([slung.plant.dynamics(0.0, x, u, p) for x, u in zip(xs, us)])
+    np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
+             status=int(r.status))
+    """
+)
+
+
+def _run(tmp_path, disable: bool) -> dict:
+    out = tmp_path / f"out_{int(disable)}.npz"
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1" if disable else "0"}
+    subprocess.run([sys.executable, "-c", SCRIPT, str(out)], check=True, env=env, timeout=240)
+    return dict(np.load(out))
+
+
+def test_jit_and_no_jit_agree(tmp_path):
+    jit, plain = _run(tmp_path, False), _run(tmp_path, True)
+    assert jit["status"] == plain["status"]
+    for key in ("x", "T", "d"):
+        scale = np.max(np.abs(jit[key]))
+        assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
+    assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics
