@@ -25,7 +25,7 @@ from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
 from slung.status import SimStatus
 from slung.trajectory.segments import evaluate_into
 
-__all__ = ["ES", "LIM", "NES", "rk4_step", "run_loop"]
+__all__ = ["ES", "LIM", "NES", "NSCRATCH", "rk4_step", "run_loop"]
 
 # limits array
 LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND = range(7)
@@ -35,6 +35,7 @@ LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "grou
 ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = range(5)
 ES = ("k", "n_logged", "on_ground", "status", "done")
 NES = 5
+NSCRATCH = 145  # run_loop's scratch floats
 
 _COMPLETED = int(SimStatus.COMPLETED)
 _LANDED = int(SimStatus.LANDED)
@@ -45,32 +46,27 @@ _ATT = int(SimStatus.ATTITUDE_LIMIT)
 _CABLE = int(SimStatus.CABLE_LIMIT)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rk4_step(
     x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, dt: float, xn: np.ndarray,
-    ks: np.ndarray, w: np.ndarray,
+    k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, xt: np.ndarray,
 ) -> None:  # fmt: skip
-    """Classical RK4 over one step dt [s] with inputs held: xn = x(t + dt). ks: (5, 16) scratch."""
-    k1 = ks[0]
-    k2 = ks[1]
-    k3 = ks[2]
-    k4 = ks[3]
-    xt = ks[4]
-    deriv_h(x, u, h_rot, p, k1, w)
+    """Classical RK4 over one step dt [s] with inputs held: xn = x(t + dt); k1..k4, xt scratch (16)."""
+    deriv_h(x, u, h_rot, p, k1)
     for i in range(ix.NX):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    deriv_h(xt, u, h_rot, p, k2, w)
+    deriv_h(xt, u, h_rot, p, k2)
     for i in range(ix.NX):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    deriv_h(xt, u, h_rot, p, k3, w)
+    deriv_h(xt, u, h_rot, p, k3)
     for i in range(ix.NX):
         xt[i] = x[i] + dt * k3[i]
-    deriv_h(xt, u, h_rot, p, k4, w)
+    deriv_h(xt, u, h_rot, p, k4)
     for i in range(ix.NX):
         xn[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _load_z(x: np.ndarray, p: np.ndarray) -> float:
     sth = math.sin(x[ix.THETA])
     cth = math.cos(x[ix.THETA])
@@ -79,7 +75,7 @@ def _load_z(x: np.ndarray, p: np.ndarray) -> float:
     return x[ix.Z] + hook_z - p[ix.P_L] * math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
     """Status code of limit violations at state x, or -1 when all is well."""
     for i in range(ix.NX):
@@ -95,12 +91,12 @@ def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_loop(
     x: np.ndarray, p: np.ndarray, kind: int, c: np.ndarray, cstate: np.ndarray,
     ref_table: np.ndarray, dt: float, n_steps: int, ctrl_every: int, log_every: int,
     fail_time: np.ndarray, lim: np.ndarray, es: np.ndarray, cmd: np.ndarray, aux: np.ndarray,
-    k_stop: int, scratch: np.ndarray, ks: np.ndarray,
+    k_stop: int, scratch: np.ndarray,
     t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
     F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray,
 ) -> None:  # fmt: skip
@@ -111,14 +107,20 @@ def run_loop(
     that the caller can set cmd (and call again). Logging every log_every steps records the
     state at t_k and the inputs held over [t_k, t_k+1).
     """
-    w = scratch[0 : ix.NWORK]
-    xn = scratch[ix.NWORK : ix.NWORK + ix.NX]
-    ref = scratch[ix.NWORK + ix.NX : ix.NWORK + ix.NX + 12]
-    thrusts = scratch[ix.NWORK + ix.NX + 12 : ix.NWORK + ix.NX + 16]
-    u = scratch[ix.NWORK + ix.NX + 16 : ix.NWORK + ix.NX + 20]
-    failed = scratch[ix.NWORK + ix.NX + 20 : ix.NWORK + ix.NX + 24]
-    fl = scratch[ix.NWORK + ix.NX + 24 : ix.NWORK + ix.NX + 27]
-    xd = ks[4]
+    # views into the caller's scratch, taken once (views inside the step loop cost ~0.1 us each)
+    xn = scratch[0:16]
+    k1 = scratch[16:32]
+    k2 = scratch[32:48]
+    k3 = scratch[48:64]
+    k4 = scratch[64:80]
+    xt = scratch[80:96]
+    xd = scratch[96:112]
+    ref = scratch[112:124]
+    thrusts = scratch[124:128]
+    u = scratch[128:132]
+    failed = scratch[132:136]
+    fl = scratch[136:139]
+    w = scratch[139:145]
     k = int(es[ES_K])
     while k < n_steps and es[ES_DONE] == 0.0:
         t = k * dt
@@ -137,7 +139,7 @@ def run_loop(
                  t_log, x_log, u_log, T_log, F_log, ref_log, aux_log)  # fmt: skip
             es[ES_NLOG] += 1.0
         h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-        rk4_step(x, u, h_rot, p, dt, xn, ks, w)
+        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
         k += 1
         status = -1
         if es[ES_ON_GROUND] != 0.0:
@@ -169,7 +171,7 @@ def run_loop(
     es[ES_K] = float(k)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _log(
     j: int, t: float, x: np.ndarray, u: np.ndarray, thrusts: np.ndarray, ref: np.ndarray,
     aux: np.ndarray, p: np.ndarray, fl: np.ndarray, xd: np.ndarray, w: np.ndarray,
@@ -192,15 +194,23 @@ def _log(
         F_log[j, i] = fl[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _integrate(x0: np.ndarray, u: np.ndarray, p: np.ndarray, dt: float, out: np.ndarray) -> None:
     h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-    ks = np.zeros((5, ix.NX))
-    w = np.zeros(ix.NWORK)
+    x = x0.copy()
+    xn = np.zeros(ix.NX)
+    k1 = np.zeros(ix.NX)
+    k2 = np.zeros(ix.NX)
+    k3 = np.zeros(ix.NX)
+    k4 = np.zeros(ix.NX)
+    xt = np.zeros(ix.NX)
     for i in range(ix.NX):
-        out[0, i] = x0[i]
+        out[0, i] = x[i]
     for k in range(out.shape[0] - 1):
-        rk4_step(out[k], u, h_rot, p, dt, out[k + 1], ks, w)
+        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
+        for i in range(ix.NX):
+            x[i] = xn[i]
+            out[k + 1, i] = xn[i]
 
 
 def integrate_open_loop(x0: np.ndarray, u: np.ndarray, p: np.ndarray, dt: float, n_steps: int) -> np.ndarray:

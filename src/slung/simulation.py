@@ -12,7 +12,7 @@ import xarray as xr
 
 from slung.control.base import EXTERNAL, NAUX, Controller
 from slung.control.hover import HoverController
-from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, run_loop
+from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, NSCRATCH, run_loop
 from slung.plant import layout as ix
 from slung.plant.load import to_hook_angles
 from slung.plant.model import params_array
@@ -117,8 +117,7 @@ def simulate(
     es[ES_ON_GROUND] = 1.0 if (lim_spec.ground and x[ix.Z] <= 0.0) else 0.0
     cmd = np.zeros(4)
     aux = np.zeros(NAUX)
-    scratch = np.zeros(ix.NWORK + ix.NX + 32)
-    ks = np.zeros((5, ix.NX))
+    scratch = np.zeros(NSCRATCH)
     logs = (
         np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
         np.zeros((n_log, 3)), np.zeros((n_log, 12)), np.zeros((n_log, NAUX)),
@@ -127,7 +126,7 @@ def simulate(
     args = (p, kind, c, cstate, table, dt, n_steps, ctrl_every, log_every, fail_time, lim, es)
 
     if kind >= 0:
-        run_loop(x, *args, cmd, aux, -1, scratch, ks, *logs)
+        run_loop(x, *args, cmd, aux, -1, scratch, *logs)
     else:
         ref_now = np.empty(12)
         from slung.trajectory.segments import evaluate_into
@@ -138,7 +137,7 @@ def simulate(
             evaluate_into(table, t, ref_now)
             cstate, new_cmd = ctrl.step(cstate, t, x.copy(), ref_now.copy())
             cmd[:] = np.asarray(new_cmd, dtype=float)
-            run_loop(x, *args, cmd, aux, k, scratch, ks, *logs)
+            run_loop(x, *args, cmd, aux, k, scratch, *logs)
     n = int(es[ES_NLOG])
     status = SimStatus(int(es[ES_STATUS]))
     return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()))

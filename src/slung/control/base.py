@@ -40,7 +40,7 @@ class Controller(Protocol):
     ) -> tuple[np.ndarray, np.ndarray]: ...
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def controller_step(
     kind: int, c: np.ndarray, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray,
     cmd: np.ndarray, aux: np.ndarray,

@@ -43,7 +43,7 @@ class HoverGains(BaseModel):
     tilt_max: float = Field(math.radians(20.0), gt=0, lt=math.pi / 2, description="tilt limit [rad]")
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hover_step(
     c: np.ndarray, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
     aux: np.ndarray,

@@ -12,9 +12,10 @@ together from
     M_nu = blockdiag(m I3, I, 0_2) + m_L A^T A,
     f    = [u R e3 - m g e3 - k_t v ; tau_B - w x I w ; 0_2] + A^T (-m_L g e3 + D_L - m_L a0),
 
-with the load acceleration a_L = A nu_dot + a0, A = [I3, -R S(R_H), L N]. The translational
-block of M_nu is (m + m_L) I3, so it is eliminated exactly (Schur complement) and a 5x5 SPD
-system is solved by Cholesky. Everything is scalar code over flat float64 arrays.
+with the load acceleration a_L = A nu_dot + a0, A = [I3, -R S(R_H), L N]. The system is solved
+exactly by block elimination (the translational block is (m + m_L) I3, the load block is
+diagonal, what remains is a rank-one update of the body inertia): no iteration, no one-step
+lag (L4). Everything is scalar code over flat float64 arrays.
 """
 
 from __future__ import annotations
@@ -30,48 +31,18 @@ from slung.plant.rotors import net_rotor_momentum
 __all__ = ["deriv", "deriv_h", "load_force_into", "load_kinematics"]
 
 
-@njit(cache=True)
-def _cholesky_solve5(a: np.ndarray, b: np.ndarray) -> None:
-    """Solve a y = b in place for a 5x5 SPD matrix stored row-major in a[0:25]; y -> b."""
-    n = 5
-    for j in range(n):
-        s = a[j * n + j]
-        for k in range(j):
-            s -= a[j * n + k] * a[j * n + k]
-        d = math.sqrt(s)
-        a[j * n + j] = d
-        for i in range(j + 1, n):
-            s = a[i * n + j]
-            for k in range(j):
-                s -= a[i * n + k] * a[j * n + k]
-            a[i * n + j] = s / d
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= a[i * n + k] * b[k]
-        b[i] = s / a[i * n + i]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for k in range(i + 1, n):
-            s -= a[k * n + i] * b[k]
-        b[i] = s / a[i * n + i]
-
-
-@njit(cache=True)
-def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray, w: np.ndarray) -> None:
+@njit(cache=True, error_model="numpy")
+def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """State derivative of the coupled model: out[:] = f(t, x, u).
 
     x: 16 states (layout.STATE_NAMES), u: (u [N], tau_p, tau_q, tau_r [N m]),
-    p: plant parameter array (layout.P_*), w: scratch array of layout.NWORK floats.
-    With the load detached (p[P_LOAD] == 0) the load angles are frozen.
+    p: plant parameter array (layout.P_*). With the load detached (p[P_LOAD] == 0) the load angles are frozen.
     """
-    deriv_h(x, u, net_rotor_momentum(p, u[0], u[1], u[2], u[3]), p, out, w)
+    deriv_h(x, u, net_rotor_momentum(p, u[0], u[1], u[2], u[3]), p, out)
 
 
-@njit(cache=True)
-def deriv_h(
-    x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.ndarray, w: np.ndarray
-) -> None:
+@njit(cache=True, error_model="numpy")
+def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.ndarray) -> None:
     """:func:`deriv` with the net rotor momentum h_rot [kg m^2/s] given (constant over a step)."""
     m = p[ix.P_M]
     Ixx = p[ix.P_IXX]
@@ -192,95 +163,81 @@ def deriv_h(
         fey -= m_L * a0y
         fez -= m_L * (a0z + g)
 
-    # f = [f_v ; f_w ; f_a] + A^T Fe, A = [I3, Q, L Na, L Nb]
+    # f = [f_v ; f_w ; f_a] + A^T Fe with A = [I3, Q, L Na, L Nb]; the translational row is the
+    # total force on vehicle + load.
     fv0 += fex
     fv1 += fey
     fv2 += fez
-    b = w[25:30]
-    b[0] = fw0 + q00 * fex + q10 * fey + q20 * fez
-    b[1] = fw1 + q01 * fex + q11 * fey + q21 * fez
-    b[2] = fw2 + q02 * fex + q12 * fey + q22 * fez
-    b[3] = L * (na0 * fex + na1 * fey + na2 * fez)
-    b[4] = L * (nb0 * fex + nb1 * fey + nb2 * fez)
+    if not attached:  # detached: the vehicle alone, eqs 3.15-3.17 and 3.21-3.23
+        out[ix.VX] = fv0 / m
+        out[ix.VY] = fv1 / m
+        out[ix.VZ] = fv2 / m
+        out[ix.P] = fw0 / Ixx
+        out[ix.Q] = fw1 / Iyy
+        out[ix.R] = fw2 / Izz
+        out[ix.DPHIL] = 0.0
+        out[ix.DTHETAL] = 0.0
+        return
 
-    # K = m_L [Q, L Na, L Nb] (3x5): coupling of the translational block to the rest
-    k = w[30:45]
-    k[0] = m_L * q00
-    k[1] = m_L * q01
-    k[2] = m_L * q02
-    k[3] = m_L * L * na0
-    k[4] = m_L * L * nb0
-    k[5] = m_L * q10
-    k[6] = m_L * q11
-    k[7] = m_L * q12
-    k[8] = m_L * L * na1
-    k[9] = m_L * L * nb1
-    k[10] = m_L * q20
-    k[11] = m_L * q21
-    k[12] = m_L * q22
-    k[13] = m_L * L * na2
-    k[14] = m_L * L * nb2
-
-    # M_rr = blockdiag(I + m_L S^T S, m_L L^2 N^T N) + m_L Q^T L N terms (rows: w, alpha)
-    mr = w[0:25]
-    h2 = hx * hx + hy * hy + hz * hz
-    mr[0] = Ixx + m_L * (h2 - hx * hx)
-    mr[1] = -m_L * hx * hy
-    mr[2] = -m_L * hx * hz
-    mr[6] = Iyy + m_L * (h2 - hy * hy)
-    mr[7] = -m_L * hy * hz
-    mr[12] = Izz + m_L * (h2 - hz * hz)
-    if attached:
-        mr[3] = m_L * L * (q00 * na0 + q10 * na1 + q20 * na2)
-        mr[4] = m_L * L * (q00 * nb0 + q10 * nb1 + q20 * nb2)
-        mr[8] = m_L * L * (q01 * na0 + q11 * na1 + q21 * na2)
-        mr[9] = m_L * L * (q01 * nb0 + q11 * nb1 + q21 * nb2)
-        mr[13] = m_L * L * (q02 * na0 + q12 * na1 + q22 * na2)
-        mr[14] = m_L * L * (q02 * nb0 + q12 * nb1 + q22 * nb2)
-        mr[18] = m_L * L * L * cb * cb
-        mr[19] = 0.0
-        mr[24] = m_L * L * L
-    else:  # detached: alpha rows become alpha_dd = 0
-        mr[3] = 0.0
-        mr[4] = 0.0
-        mr[8] = 0.0
-        mr[9] = 0.0
-        mr[13] = 0.0
-        mr[14] = 0.0
-        mr[18] = 1.0
-        mr[19] = 0.0
-        mr[24] = 1.0
-        b[3] = 0.0
-        b[4] = 0.0
-
-    # Schur complement of the translational block (m + m_L) I3
-    inv_mt = 1.0 / (m + m_L)
-    for i in range(5):
-        b[i] -= inv_mt * (k[i] * fv0 + k[5 + i] * fv1 + k[10 + i] * fv2)
-        for j in range(i, 5):
-            mr[5 * i + j] -= inv_mt * (k[i] * k[j] + k[5 + i] * k[5 + j] + k[10 + i] * k[10 + j])
-            mr[5 * j + i] = mr[5 * i + j]
-    _cholesky_solve5(mr, b)
-
-    # v_dot = (f_v - K y) / (m + m_L)
-    s0 = fv0
-    s1 = fv1
-    s2 = fv2
-    for j in range(5):
-        s0 -= k[j] * b[j]
-        s1 -= k[5 + j] * b[j]
-        s2 -= k[10 + j] * b[j]
-    out[ix.VX] = s0 * inv_mt
-    out[ix.VY] = s1 * inv_mt
-    out[ix.VZ] = s2 * inv_mt
-    out[ix.P] = b[0]
-    out[ix.Q] = b[1]
-    out[ix.R] = b[2]
-    out[ix.DPHIL] = b[3]
-    out[ix.DTHETAL] = b[4]
+    # Exact block elimination of M_nu nu_dot = f (docs/physics-notes.md):
+    # 1. the translational block is (m + m_L) I3: its Schur complement leaves, with the reduced
+    #    mass mu = m m_L / (m + m_L), [[I + mu Q^T Q, mu L Q^T N], [., mu L^2 N^T N]] on (w, alpha);
+    # 2. N^T N = diag(c_b^2, 1) is diagonal: eliminating alpha leaves (I + mu c c^T) w_dot = rhs,
+    #    c = Q^T n = R_H x n_B, solved by Sherman-Morrison.
+    mt = m + m_L
+    ratio = m_L / mt
+    mu = m * ratio
+    bw0 = fw0 + q00 * (fex - ratio * fv0) + q10 * (fey - ratio * fv1) + q20 * (fez - ratio * fv2)
+    bw1 = fw1 + q01 * (fex - ratio * fv0) + q11 * (fey - ratio * fv1) + q21 * (fez - ratio * fv2)
+    bw2 = fw2 + q02 * (fex - ratio * fv0) + q12 * (fey - ratio * fv1) + q22 * (fez - ratio * fv2)
+    gx = fex - ratio * fv0
+    gy = fey - ratio * fv1
+    gz = fez - ratio * fv2
+    ba0 = L * (na0 * gx + na1 * gy + na2 * gz)
+    ba1 = L * (nb0 * gx + nb1 * gy + nb2 * gz)
+    cb2 = cb * cb
+    t0 = ba0 / (cb2 * L)
+    t1 = ba1 / L
+    hx_ = na0 * t0 + nb0 * t1  # N diag(1/c_b^2, 1) b_a / L, inertial
+    hy_ = na1 * t0 + nb1 * t1
+    hz_ = na2 * t0 + nb2 * t1
+    rhs0 = bw0 - (q00 * hx_ + q10 * hy_ + q20 * hz_)
+    rhs1 = bw1 - (q01 * hx_ + q11 * hy_ + q21 * hz_)
+    rhs2 = bw2 - (q02 * hx_ + q12 * hy_ + q22 * hz_)
+    n0 = sa * cb
+    n1 = sb
+    n2 = -ca * cb
+    cc0 = q00 * n0 + q10 * n1 + q20 * n2
+    cc1 = q01 * n0 + q11 * n1 + q21 * n2
+    cc2 = q02 * n0 + q12 * n1 + q22 * n2
+    y0 = rhs0 / Ixx
+    y1 = rhs1 / Iyy
+    y2 = rhs2 / Izz
+    z0 = cc0 / Ixx
+    z1 = cc1 / Iyy
+    z2 = cc2 / Izz
+    coef = mu * (cc0 * y0 + cc1 * y1 + cc2 * y2) / (1.0 + mu * (cc0 * z0 + cc1 * z1 + cc2 * z2))
+    dp = y0 - coef * z0
+    dq = y1 - coef * z1
+    dr = y2 - coef * z2
+    # back-substitution: alpha_dd, then v_dot
+    qw0 = q00 * dp + q01 * dq + q02 * dr  # Q w_dot, inertial
+    qw1 = q10 * dp + q11 * dq + q12 * dr
+    qw2 = q20 * dp + q21 * dq + q22 * dr
+    mul = mu * L
+    add = (ba0 - mul * (na0 * qw0 + na1 * qw1 + na2 * qw2)) / (mul * L * cb2)
+    bdd = (ba1 - mul * (nb0 * qw0 + nb1 * qw1 + nb2 * qw2)) / (mul * L)
+    out[ix.VX] = (fv0 - m_L * (qw0 + L * (na0 * add + nb0 * bdd))) / mt
+    out[ix.VY] = (fv1 - m_L * (qw1 + L * (na1 * add + nb1 * bdd))) / mt
+    out[ix.VZ] = (fv2 - m_L * (qw2 + L * (na2 * add + nb2 * bdd))) / mt
+    out[ix.P] = dp
+    out[ix.Q] = dq
+    out[ix.R] = dr
+    out[ix.DPHIL] = add
+    out[ix.DTHETAL] = bdd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def load_kinematics(x: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Load position r_L [m] and velocity v_L [m/s] in inertial axes: out[0:3], out[3:6].
 
@@ -330,17 +287,17 @@ def load_kinematics(x: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     out[5] = x[ix.VZ] + r31 * c0 + r32 * c1 + r33 * c2 + L * (sa * cb * ad + ca * sb * bd)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def load_force_into(
     x: np.ndarray, u: np.ndarray, p: np.ndarray, xdot: np.ndarray, w: np.ndarray, out: np.ndarray
 ) -> None:
     """Force of the load on the vehicle, inertial axes [N] (the thesis's R F_VL, eq. 3.31).
 
     F = D_L - m_L (a_L + g e3): the cable tension on the hook. The load acceleration comes
-    from the simultaneous solve (L4), so ``xdot`` and scratch ``w`` are filled as a side effect.
+    from the simultaneous solve (L4); ``xdot`` (16) and scratch ``w`` (6) are filled on the way.
     Zero when the load is detached.
     """
-    deriv(0.0, x, u, p, xdot, w)
+    deriv(0.0, x, u, p, xdot)
     if p[ix.P_LOAD] == 0.0:
         out[0] = 0.0
         out[1] = 0.0

@@ -30,6 +30,3 @@ P_GAMMA = 21  # 4x4 row-major: thrusts T1..T4 -> (u, tau_p, tau_q, tau_r)
 P_GINV = 37  # 4x4 row-major: (u, tau_p, tau_q, tau_r) -> thrusts T1..T4
 P_SPIN = 53  # 4 spin senses s_i (+1: rotor spins about +z_B)
 NP = 57
-
-# kernel scratch space for one derivative evaluation
-NWORK = 48

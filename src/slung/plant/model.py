@@ -78,7 +78,7 @@ def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: Params | np.ndarray
     """
     p = params_array(params) if isinstance(params, Params) else params
     out = np.empty(ix.NX)
-    deriv(float(t), _as_state(x), _as_input(u), p, out, np.zeros(ix.NWORK))
+    deriv(float(t), _as_state(x), _as_input(u), p, out)
     return out
 
 
@@ -103,7 +103,7 @@ def load_velocity(x: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
 def load_force(x: np.ndarray, u: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
     """Force of the load on the vehicle (cable tension at the hook), inertial axes [N]."""
     out = np.empty(3)
-    load_force_into(_as_state(x), _as_input(u), _p(params), np.empty(ix.NX), np.zeros(ix.NWORK), out)
+    load_force_into(_as_state(x), _as_input(u), _p(params), np.empty(ix.NX), np.zeros(6), out)
     return out
 
 

@@ -51,7 +51,7 @@ def mixer_matrix(l: float, d: float) -> np.ndarray:
     return gamma
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
     """cmd[:] = Gamma @ thrusts, with Gamma from the plant parameter array ``p``."""
     for i in range(4):
@@ -61,7 +61,7 @@ def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
         cmd[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> None:
     """thrusts[:] = Gamma^-1 @ cmd, each clipped to [0, thrust_max]; failed rotors give 0."""
     tmax = p[P_TMAX]
@@ -76,7 +76,7 @@ def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.n
         thrusts[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def net_rotor_momentum(p: np.ndarray, u: float, tau_p: float, tau_q: float, tau_r: float) -> float:
     """h = I_r sum_i s_i Omega_i [kg m^2/s] along +z_B, from the thrusts the inputs imply (U5)."""
     if p[P_IR] == 0.0:

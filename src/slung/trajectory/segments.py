@@ -24,7 +24,7 @@ NREF = 12
 ROW = 26
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate_into(table: np.ndarray, t: float, out: np.ndarray) -> None:
     """Reference at time t [s] into out (REF_NAMES order)."""
     n = table.shape[0]
