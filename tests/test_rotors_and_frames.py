@@ -54,6 +54,8 @@ def test_unmix_inverts_and_clips():
     clipped = unmix(np.array([80.0, 0.0, 0.0, 0.0]), l, d, thrust_max=15.0)
     assert np.all(clipped == 15.0)
     assert np.all(unmix(np.array([0.0, 2.0, 0.0, 0.0]), l, d, 15.0) >= 0.0)
+    dead = unmix(mix(thrusts, l, d), l, d, 15.0, failed=[False, True, False, False])
+    assert dead[1] == 0.0 and np.allclose(dead[[0, 2, 3]], thrusts[[0, 2, 3]])
     assert rotor_speeds(np.array([7.5, -1.0]), 3e-5) == pytest.approx([500.0, 0.0])  # T = b Omega^2
 
 

@@ -102,10 +102,17 @@ def mix(thrusts: np.ndarray, l: float, d: float) -> np.ndarray:
     return np.asarray(thrusts, dtype=float) @ mixer_matrix(l, d).T
 
 
-def unmix(cmd: np.ndarray, l: float, d: float, thrust_max: float = math.inf) -> np.ndarray:
-    """Rotor thrusts [N] from (u, tau_p, tau_q, tau_r), each clipped to [0, thrust_max]."""
-    t = np.asarray(cmd, dtype=float) @ np.linalg.inv(mixer_matrix(l, d)).T
-    return np.clip(t, 0.0, thrust_max)
+def unmix(
+    cmd: np.ndarray, l: float, d: float, thrust_max: float = math.inf, failed: np.ndarray | None = None
+) -> np.ndarray:
+    """Rotor thrusts [N] from (u, tau_p, tau_q, tau_r), each clipped to [0, thrust_max].
+
+    ``failed``: optional mask of 4 booleans; a failed rotor gives zero thrust.
+    """
+    t = np.clip(np.asarray(cmd, dtype=float) @ np.linalg.inv(mixer_matrix(l, d)).T, 0.0, thrust_max)
+    if failed is not None:
+        t = np.where(np.asarray(failed, dtype=bool), 0.0, t)
+    return t
 
 
 def rotor_speeds(thrusts: np.ndarray, b: float) -> np.ndarray:
