@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import math
+import time
 from pathlib import Path
 from typing import Annotated
 
@@ -20,35 +20,92 @@ def _fail(msg: str) -> None:
     raise typer.Exit(2)
 
 
+def _progress():
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    return Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), transient=True)
+
+
+def _print_metrics(result) -> None:
+    from slung.metrics import format_metrics
+
+    status = result.status
+    colour = typer.colors.GREEN if status.ok else typer.colors.YELLOW
+    typer.secho(f"{status.name.lower()}: {status.message}", fg=colour)
+    for key, value in format_metrics(result.metrics()):
+        typer.echo(f"  {key:>22}: {value}")
+
+
 @app.command()
 def run(
     scenario: Annotated[str, typer.Argument(help="bundled scenario name or a scenario TOML file")],
     out: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path("runs/latest"),
+    figures: Annotated[bool, typer.Option(help="write the figures as PNG")] = True,
 ) -> None:
-    """Run one scenario and write DIR/result.nc."""
+    """Run one scenario: DIR/result.nc, DIR/metrics.json and the figures."""
     from slung.params import ParamsError
+    from slung.report import write_run
+    from slung.scenario import load
     from slung.simulation import simulate
 
     try:
-        result = simulate(scenario)
+        sc = load(scenario)
+        with _progress() as bar:
+            task = bar.add_task(sc.name, total=1.0)
+            result = simulate(sc, progress=lambda f: bar.update(task, completed=f))
     except ParamsError as exc:  # ScenarioError is a ParamsError
         _fail(str(exc))
         return
     try:
-        path = result.save(Path(out) / "result.nc")
-    except OSError as exc:
-        _fail(f"cannot write the result into {out}: {exc}")
-        return
-    status = result.status
-    colour = typer.colors.GREEN if status.ok else typer.colors.YELLOW
-    typer.secho(f"{status.name.lower()}: {status.message}", fg=colour)
-    for key, value in result.metrics().items():
-        if key == "max_swing":
-            typer.echo(f"  {key:>20}: {math.degrees(value):.3f} deg")
+        if figures:
+            write_run(result, Path(out))
         else:
-            unit = "s" if key == "t_end" else ("N" if "thrust" in key else "m")
-            typer.echo(f"  {key:>20}: {value:.4g} {unit}")
-    typer.echo(f"  wrote {path}")
+            result.save(Path(out) / "result.nc")
+    except OSError as exc:
+        _fail(f"cannot write into {out}: {exc}")
+        return
+    _print_metrics(result)
+    typer.echo(f"  wrote {Path(out) / 'result.nc'}" + (" and figures" if figures else ""))
+
+
+@app.command()
+def plot(
+    result_file: Annotated[Path, typer.Argument(help="a result.nc written by slung")],
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="folder (default: beside it)")] = None,
+) -> None:
+    """Write the figures of a saved result as PNG."""
+    from slung.plots import save_figures
+    from slung.result import load_result
+
+    try:
+        result = load_result(result_file)
+    except (OSError, ValueError, KeyError) as exc:
+        _fail(f"cannot read {result_file}: {exc}")
+        return
+    paths = save_figures(result, out or result_file.parent)
+    typer.echo(f"wrote {len(paths)} figures into {out or result_file.parent}")
+
+
+@app.command()
+def reproduce(
+    out: Annotated[Path, typer.Option("--out", "-o", help="report folder")] = Path("report"),
+) -> None:
+    """Run every thesis scenario: figures, metrics.json and report.html."""
+    from slung.report import reproduce as run_all
+    from slung.report import thesis_scenarios
+
+    names = thesis_scenarios()
+    t0 = time.perf_counter()
+    with _progress() as bar:
+        task = bar.add_task("", total=1.0)
+        done = {"n": -1}
+
+        def start(name: str) -> None:
+            done["n"] += 1
+            bar.update(task, description=f"{name} ({done['n'] + 1}/{len(names)})", completed=0.0)
+
+        path = run_all(out, names, on_start=start, progress=lambda f: bar.update(task, completed=f))
+    typer.echo(f"{len(names)} scenarios in {time.perf_counter() - t0:.1f} s; report: {path}")
 
 
 @app.command()
@@ -57,7 +114,7 @@ def scenarios() -> None:
     from slung.scenario import describe_bundled
 
     for name, desc in describe_bundled():
-        typer.echo(f"{name:<16} {desc}")
+        typer.echo(f"{name:<18} {desc}")
 
 
 def main() -> None:

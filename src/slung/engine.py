@@ -96,11 +96,11 @@ def run_loop(
     x: np.ndarray, p: np.ndarray, kind: int, c: np.ndarray, cstate: np.ndarray,
     ref_table: np.ndarray, dt: float, n_steps: int, ctrl_every: int, log_every: int,
     fail_time: np.ndarray, lim: np.ndarray, es: np.ndarray, cmd: np.ndarray, aux: np.ndarray,
-    k_stop: int, scratch: np.ndarray,
+    k_stop: int, k_end: int, scratch: np.ndarray,
     t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
     F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray,
 ) -> None:  # fmt: skip
-    """Advance the closed loop from step es[ES_K] until k_stop, the end, or a terminal event.
+    """Advance the closed loop from step es[ES_K] to k_end (at most), the end, or a terminal event.
 
     x is updated in place. For kind >= 0 the built-in controller is sampled every ctrl_every
     steps; for kind < 0 the loop returns at the next control sample with es[ES_K] there, so
@@ -122,7 +122,7 @@ def run_loop(
     fl = scratch[136:139]
     w = scratch[139:145]
     k = int(es[ES_K])
-    while k < n_steps and es[ES_DONE] == 0.0:
+    while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
         evaluate_into(ref_table, t, ref)
         if k % ctrl_every == 0:

@@ -58,20 +58,13 @@ class Result:
         return self.dataset["time"].values
 
     def metrics(self) -> dict[str, float]:
-        """Figures of merit: tracking errors [m], peak swing [rad], peak thrust [N], end time [s]."""
-        ds = self.dataset
-        out: dict[str, float] = {"t_end": float(ds["time"].values[-1])}
-        if "x_ref" in ds:
-            e = np.sqrt(
-                (ds["x"] - ds["x_ref"]) ** 2 + (ds["y"] - ds["y_ref"]) ** 2 + (ds["z"] - ds["z_ref"]) ** 2
-            ).values
-            out["rms_position_error"] = float(np.sqrt(np.mean(e**2)))
-            out["max_position_error"] = float(np.max(e))
-        if self.params.load_attached:
-            swing = np.hypot(ds["phiL"].values, ds["thetaL"].values)
-            out["max_swing"] = float(np.max(swing))
-        out["max_rotor_thrust"] = float(max(ds[f"T{i}"].values.max() for i in range(1, 5)))
-        return out
+        """Figures of merit (see :mod:`slung.metrics`): errors [m], angles [rad], times [s]."""
+        return json.loads(self.dataset.attrs["metrics"])
+
+    @property
+    def dwells(self) -> list[tuple[float, float]]:
+        """The reference's hover windows (start, end) [s]."""
+        return [tuple(d) for d in json.loads(self.dataset.attrs.get("dwells", "[]"))]
 
     def save(self, path: str | Path) -> Path:
         """Write netCDF4 (h5netcdf) to ``path``; written to a temporary file, then renamed."""

@@ -12,12 +12,14 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from slung.control.flc import FLCGains
 from slung.control.hover import HoverGains
 from slung.params import Params, ParamsError, format_validation_error
+from slung.trajectory import Reference, eight, hold, route, square
 
 __all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "load"]
 
@@ -42,41 +44,132 @@ class InitialState(BaseModel):
     load_rates: Vec2 = Field((0.0, 0.0), description="dphiL, dthetaL [rad/s]")
 
 
-class ControllerSpec(BaseModel):
-    """Which controller flies, its gains, and what it believes about the vehicle."""
-
+class _ControllerBase(BaseModel):
     model_config = _STRICT
-    kind: Literal["hover"] = Field("hover", description="controller name")
-    gains: HoverGains = Field(default_factory=HoverGains, description="controller gains")
     nominal: dict[str, Any] = Field(
         default_factory=dict,
         description="overrides of the plant parameters that the controller believes (its own copy)",
     )
 
 
-class TrajectorySpec(BaseModel):
-    """The reference: hold a point, or a route of minimum-jerk legs with dwells."""
+class HoverSpec(_ControllerBase):
+    """The simple position hold that exercises the engine (not a thesis controller)."""
 
+    kind: Literal["hover"] = "hover"
+    gains: HoverGains = Field(default_factory=HoverGains)
+
+
+class FLCSpec(_ControllerBase):
+    """The thesis's two-loop feedback-linearization controller (section 4.1)."""
+
+    kind: Literal["flc"] = "flc"
+    gains: FLCGains = Field(default_factory=FLCGains)
+
+
+ControllerSpec = Annotated[HoverSpec | FLCSpec, Field(discriminator="kind")]
+
+
+class _TrajBase(BaseModel):
     model_config = _STRICT
-    kind: Literal["hold", "route"] = Field("hold", description="reference type")
-    start: Vec3 = Field((0.0, 0.0, 0.0), description="start / hold position [m]")
     psi: float = Field(0.0, description="yaw reference [rad]")
-    waypoints: list[Vec3] = Field(default_factory=list, description="route waypoints [m]")
-    leg_durations: list[float] = Field(default_factory=list, description="leg durations [s]")
-    dwells: list[float] = Field(default_factory=list, description="hover after each leg [s]")
     t_start: float = Field(0.0, ge=0, description="hold the start until this time [s]")
 
+
+class HoldSpec(_TrajBase):
+    """Hold one point for the whole run."""
+
+    kind: Literal["hold"] = "hold"
+    start: Vec3 = Field((0.0, 0.0, 0.0), description="position to hold [m]")
+
+    def build(self, duration: float) -> Reference:
+        return hold(self.start, self.psi, duration)
+
+
+class RouteSpec(_TrajBase):
+    """Minimum-jerk legs through waypoints, a hover after each, optionally a landing."""
+
+    kind: Literal["route"] = "route"
+    start: Vec3 = Field((0.0, 0.0, 0.0), description="start position [m]")
+    waypoints: list[Vec3] = Field(..., min_length=1, description="route waypoints [m]")
+    leg_durations: list[float] = Field(..., description="duration of each leg [s]")
+    dwells: list[float] = Field(..., description="hover after each leg [s]")
+    land_duration: float = Field(0.0, ge=0, description="final vertical landing leg [s]; 0: none")
+
     @model_validator(mode="after")
-    def _check_route(self) -> TrajectorySpec:
-        if self.kind == "route":
-            n = len(self.waypoints)
-            if n == 0 or len(self.leg_durations) != n or len(self.dwells) != n:
-                raise ValueError(
-                    "a route needs waypoints, leg_durations and dwells of equal, non-zero length"
-                )
-            if any(not d > 0 for d in self.leg_durations) or any(d < 0 for d in self.dwells):
-                raise ValueError("leg_durations must be > 0 s and dwells >= 0 s")
+    def _check_route(self) -> RouteSpec:
+        n = len(self.waypoints)
+        if len(self.leg_durations) != n or len(self.dwells) != n:
+            raise ValueError("waypoints, leg_durations and dwells must have the same length")
+        if any(not d > 0 for d in self.leg_durations) or any(d < 0 for d in self.dwells):
+            raise ValueError("leg_durations must be > 0 s and dwells >= 0 s")
+        if self.land_duration == 0.0 and self.dwells[-1] < 10.0:
+            raise ValueError("a route must end with a hover of at least 10 s (or a landing)")
         return self
+
+    def build(self, duration: float) -> Reference:
+        return route(self.start, self.waypoints, self.leg_durations, self.dwells, self.psi,
+                     self.t_start, self.land_duration)  # fmt: skip
+
+
+class SquareSpec(_TrajBase):
+    """Thesis Fig. 5.1: take off, a square and its diagonal, hover."""
+
+    kind: Literal["square"] = "square"
+    side: float = Field(4.0, gt=0, description="side of the square [m]")
+    altitude: float = Field(5.0, gt=0, description="flight altitude [m]")
+    start_altitude: float = Field(0.0, ge=0, description="altitude at the start [m]")
+    origin: Vec2 = Field((0.0, 0.0), description="first corner (x, y) [m]")
+    leg_duration: float = Field(8.0, gt=0, description="duration of each side [s]")
+    takeoff_duration: float = Field(5.0, gt=0, description="duration of the climb [s]")
+    dwell: float = Field(10.0, ge=0, description="hover at each corner [s]")
+    final_hover: float = Field(15.0, ge=10, description="hover after the last leg [s]")
+    diagonal: bool = Field(True, description="fly the diagonal after the square")
+
+    def build(self, duration: float) -> Reference:
+        return square(self.side, self.altitude, self.leg_duration, self.dwell,
+                      self.takeoff_duration, self.final_hover, self.origin, self.diagonal,
+                      self.psi, self.t_start, self.start_altitude)  # fmt: skip
+
+
+class EightSpec(_TrajBase):
+    """Thesis Fig. 5.9: take off, a figure-eight (lemniscate of Gerono), hover."""
+
+    kind: Literal["eight"] = "eight"
+    size: float = Field(4.0, gt=0, description="half-length of the eight along x [m] (width: half)")
+    period: float = Field(30.0, gt=0, description="time of one loop at cruise [s]")
+    loops: int = Field(1, ge=1, description="number of loops")
+    ramp: float = Field(6.0, gt=0, description="speed ramp-up and ramp-down time [s]")
+    altitude: float = Field(5.0, gt=0, description="flight altitude [m]")
+    start_altitude: float = Field(0.0, ge=0, description="altitude at the start [m]")
+    centre: Vec2 = Field((0.0, 0.0), description="centre (x, y) [m]")
+    takeoff_duration: float = Field(5.0, gt=0, description="duration of the climb [s]")
+    dwell: float = Field(5.0, ge=0, description="hover before the eight [s]")
+    final_hover: float = Field(15.0, ge=10, description="hover after the eight [s]")
+
+    @model_validator(mode="after")
+    def _check_ramp(self) -> EightSpec:
+        if self.ramp > self.loops * self.period:
+            raise ValueError("ramp must not exceed loops * period")
+        return self
+
+    def build(self, duration: float) -> Reference:
+        return eight(self.size, self.period, self.loops, self.altitude, self.takeoff_duration,
+                     self.dwell, self.final_hover, self.ramp, self.centre, self.psi, self.t_start,
+                     self.start_altitude)  # fmt: skip
+
+
+TrajectorySpec = Annotated[HoldSpec | RouteSpec | SquareSpec | EightSpec, Field(discriminator="kind")]
+
+
+class ReportSpec(BaseModel):
+    """How ``slung reproduce`` presents the scenario."""
+
+    model_config = _STRICT
+    thesis: bool = Field(False, description="part of the thesis reproduction")
+    title: str = Field("", description="heading in the report")
+    thesis_figures: dict[str, list[str]] = Field(
+        default_factory=dict, description="figure group -> thesis figure numbers it reproduces"
+    )
 
 
 class RotorFailure(BaseModel):
@@ -117,10 +210,11 @@ class Scenario(BaseModel):
     log_period: float = Field(0.01, gt=0, description="logging period [s]")
     params: Params = Field(default_factory=Params, description="plant parameters")
     initial: InitialState = Field(default_factory=InitialState)
-    controller: ControllerSpec = Field(default_factory=ControllerSpec)
-    trajectory: TrajectorySpec = Field(default_factory=TrajectorySpec)
+    controller: ControllerSpec = Field(default_factory=HoverSpec)
+    trajectory: TrajectorySpec = Field(default_factory=HoldSpec)
     events: Events = Field(default_factory=Events)
     limits: Limits = Field(default_factory=Limits)
+    report: ReportSpec = Field(default_factory=ReportSpec)
 
     @model_validator(mode="after")
     def _check(self) -> Scenario:
@@ -130,6 +224,16 @@ class Scenario(BaseModel):
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
         if self.initial.position[2] < 0.0:
             raise ValueError("initial.position: the vehicle cannot start below the ground (z < 0)")
+        try:
+            self.params.replace(**self.controller.nominal)
+        except ParamsError as exc:
+            raise ValueError(f"controller.nominal: {exc}") from None
+        if self.report.thesis_figures:
+            from slung.plots import FIGURES
+
+            unknown = sorted(set(self.report.thesis_figures) - set(FIGURES))
+            if unknown:
+                raise ValueError(f"report.thesis_figures: unknown figure group(s) {unknown}")
         return self
 
     @property

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -11,15 +12,17 @@ import numpy as np
 import xarray as xr
 
 from slung.control.base import EXTERNAL, NAUX, Controller
+from slung.control.flc import FLCController
 from slung.control.hover import HoverController
 from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, NSCRATCH, run_loop
+from slung.metrics import compute_metrics
 from slung.plant import layout as ix
 from slung.plant.load import to_hook_angles
 from slung.plant.model import params_array
 from slung.result import UNITS, Result
 from slung.scenario import Scenario, ScenarioError, load
 from slung.status import SimStatus
-from slung.trajectory import REF_NAMES, Reference, hold, route
+from slung.trajectory import REF_NAMES, Reference
 
 __all__ = ["build_controller", "build_reference", "initial_state", "simulate"]
 
@@ -42,17 +45,17 @@ def initial_state(sc: Scenario) -> np.ndarray:
 
 def build_controller(sc: Scenario) -> Controller:
     """The scenario's controller, on the controller's nominal parameters."""
-    if sc.controller.kind == "hover":
-        return HoverController(sc.nominal_params, sc.controller.gains)
-    raise ScenarioError(f"controller.kind: unknown controller {sc.controller.kind!r}")  # pragma: no cover
+    spec = sc.controller
+    if spec.kind == "hover":
+        return HoverController(sc.nominal_params, spec.gains)
+    if spec.kind == "flc":
+        return FLCController(sc.nominal_params, spec.gains, sc.control_period)
+    raise ScenarioError(f"controller.kind: unknown controller {spec.kind!r}")  # pragma: no cover
 
 
 def build_reference(sc: Scenario) -> Reference:
     """The scenario's reference trajectory."""
-    tr = sc.trajectory
-    if tr.kind == "hold":
-        return hold(tr.start, tr.psi, sc.duration)
-    return route(tr.start, tr.waypoints, tr.leg_durations, tr.dwells, tr.psi, tr.t_start)
+    return sc.trajectory.build(sc.duration)
 
 
 def _check_initial(x0: np.ndarray, sc: Scenario) -> None:
@@ -80,11 +83,13 @@ def simulate(
     controller: Controller | None = None,
     reference: Reference | None = None,
     x0: np.ndarray | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Run one scenario and return its :class:`Result`.
 
     scenario: a :class:`Scenario`, a bundled name or a TOML path. Keyword options replace the
-    scenario's controller (any object with ``init``/``step``), reference or initial state.
+    scenario's controller (any object with ``init``/``step``), reference or initial state;
+    ``progress`` is called with the completed fraction (0..1) now and then.
     A crash or divergence is a result (see ``result.status``), not an exception; invalid
     input raises :class:`ScenarioError` with one clear line.
     """
@@ -126,7 +131,11 @@ def simulate(
     args = (p, kind, c, cstate, table, dt, n_steps, ctrl_every, log_every, fail_time, lim, es)
 
     if kind >= 0:
-        run_loop(x, *args, cmd, aux, -1, scratch, *logs)
+        chunk = n_steps if progress is None else max(1, n_steps // 50)
+        while es[ES_DONE] == 0.0:
+            run_loop(x, *args, cmd, aux, -1, int(es[ES_K]) + chunk, scratch, *logs)
+            if progress is not None:
+                progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
     else:
         ref_now = np.empty(12)
         from slung.trajectory.segments import evaluate_into
@@ -137,10 +146,12 @@ def simulate(
             evaluate_into(table, t, ref_now)
             cstate, new_cmd = ctrl.step(cstate, t, x.copy(), ref_now.copy())
             cmd[:] = np.asarray(new_cmd, dtype=float)
-            run_loop(x, *args, cmd, aux, k, scratch, *logs)
+            run_loop(x, *args, cmd, aux, k, n_steps, scratch, *logs)
+            if progress is not None:
+                progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
     n = int(es[ES_NLOG])
     status = SimStatus(int(es[ES_STATUS]))
-    return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()))
+    return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()), ref.dwells)
 
 
 def _to_result(
@@ -149,6 +160,7 @@ def _to_result(
     n: int,
     logs: tuple[np.ndarray, ...],
     aux_names: tuple[str, ...],
+    dwells: tuple[tuple[float, float], ...],
 ) -> Result:
     t_log, x_log, u_log, T_log, F_log, ref_log, aux_log = (a[:n] for a in logs)
     data: dict[str, np.ndarray] = {}
@@ -177,6 +189,9 @@ def _to_result(
             "params": json.dumps(sc.params.model_dump()),
             "scenario": sc.model_dump_json(),
             "slung_version": _version(),
+            "dwells": json.dumps([list(d) for d in dwells]),
         },
     )
+    m = compute_metrics(ds, sc.params.thrust_max, sc.params.load_attached, dwells)
+    ds.attrs["metrics"] = json.dumps(m)
     return Result(ds)

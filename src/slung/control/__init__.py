@@ -1,6 +1,7 @@
 """Controllers: the contract, the built-in kernels and their Python wrappers."""
 
 from slung.control.base import Controller
+from slung.control.flc import FLCController, FLCGains
 from slung.control.hover import HoverController, HoverGains
 
-__all__ = ["Controller", "HoverController", "HoverGains"]
+__all__ = ["Controller", "FLCController", "FLCGains", "HoverController", "HoverGains"]

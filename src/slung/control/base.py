@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numba import njit
 
+from slung.control.flc import flc_step
 from slung.control.hover import hover_step
 from slung.params import Params
 
@@ -48,3 +49,5 @@ def controller_step(
     """Dispatch one sample of built-in controller ``kind``; updates ``state`` and ``cmd`` in place."""
     if kind == 0:
         hover_step(c, state, t, x, ref, cmd, aux)
+    elif kind == 1:
+        flc_step(c, state, t, x, ref, cmd, aux)

@@ -1,6 +1,6 @@
 """Reference trajectories: position, velocity, acceleration and yaw as functions of time."""
 
-from slung.trajectory.reference import Reference, hold, route
+from slung.trajectory.reference import LAND_DEPTH, Reference, eight, hold, route, square
 from slung.trajectory.segments import REF_NAMES
 
-__all__ = ["REF_NAMES", "Reference", "hold", "route"]
+__all__ = ["LAND_DEPTH", "REF_NAMES", "Reference", "eight", "hold", "route", "square"]

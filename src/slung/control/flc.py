@@ -1,0 +1,352 @@
+"""Two-loop feedback-linearization controller (thesis section 4.1, corrected per physics.md C1-C3).
+
+Outer loop (eq. 4.19, C3): from the x, y errors a desired acceleration
+``a = x_dd_d - Kd_o (x_dot - x_dot_d) - Kp_o (x - x_d)``, inverted at small angles with the
+measured yaw psi, the total mass M = m + m_L and the current thrust u (floored at
+``u_floor`` M g, never 0 at start-up) into (phi_d, theta_d), saturated at ``tilt_max``;
+optionally the exact large-angle form of C3.
+
+Inner loop (eq. 4.18 with the fixes of C1/C2/U3): on the outputs x_a = (phi, theta, psi, z)
+with e = x_ad - x_a, filtered error gamma = e_dot + Lambda e, and the unscaled model
+M_a x_a_dd + C_a x_a_dot + D_a x_a_dot + G_a = nu, nu = (W^T tau_B, c_phi c_theta u):
+
+    nu = K_v gamma + M_a (x_ad_dd + Lambda e_dot) + C_a (x_ad_dot + Lambda e) + D_a x_a_dot + G_a.
+
+The attitude part is applied in body axes, tau_B = W^-T nu_eta, with C_a v computed as
+W^T [I (W_dot v) - (I w) x (W v)] (a factorization with C_a eta_dot exact and M_dot - 2C skew,
+physics.md U4), plus the rotational drag and the gyroscopic torque estimated from the previous
+command's rotor speeds (eqs 4.12-4.13, sign per U5). The z part uses M and k_t, and
+u = nu_z / (c_phi c_theta) (U3). phi_d and theta_d pass through a critically damped
+second-order command filter (exactly discretized) that also supplies their first and second
+derivatives; psi_d and its derivatives come from the reference.
+
+The controller uses its own nominal copy of the parameters. All memory (filter states,
+previous thrusts) is in its explicit state array.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from slung.params import Params
+from slung.plant import layout as ix
+from slung.plant.rotors import SPIN, mixer_matrix
+
+__all__ = ["FLCController", "FLCGains", "command_filter", "flc_step", "outer_loop"]
+
+# parameter array layout
+(F_M, F_G, F_IXX, F_IYY, F_IZZ, F_KT, F_KR, F_IR, F_B, F_TMAX) = range(10)
+F_GINV = 10  # 16 entries
+F_SPIN = 26  # 4 entries
+(F_LAM, F_KV) = (30, 34)  # 4 entries each: phi, theta, psi, z
+(F_KPO, F_KDO, F_TILT, F_UFLOOR, F_EXACT, F_SIGN) = range(38, 44)
+(F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS) = range(44, 50)
+NCP_FLC = 50
+
+# state layout
+S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = range(5)
+S_TPREV = 5  # 4 entries
+NS_FLC = 9
+
+
+class FLCGains(BaseModel):
+    """FLC gains. Channel order (phi, theta, psi, z). Defaults: docs/controllers.md."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    Lambda: tuple[float, float, float, float] = Field(
+        (8.0, 8.0, 2.0, 3.0), description="filtered-error gains Lambda [1/s] (eq. 4.17)"
+    )
+    K_v: tuple[float, float, float, float] = Field(
+        (10.0, 10.0, 5.0, 9.0),
+        description="feedback gains K_v [N m s/rad] for phi, theta, psi; [N s/m] for z (eq. 4.18)",
+    )
+    Kp_o: float = Field(1.0, gt=0, description="outer-loop position gain [1/s^2] (eq. 4.19)")
+    Kd_o: float = Field(2.0, gt=0, description="outer-loop velocity gain [1/s] (eq. 4.19)")
+    tilt_max: float = Field(
+        math.radians(20.0), gt=0, lt=math.pi / 2, description="saturation of phi_d, theta_d [rad]"
+    )
+    u_floor: float = Field(
+        0.5, gt=0, le=1.0, description="thrust floor of the outer loop, fraction of M g (C3)"
+    )
+    exact_tilt: bool = Field(False, description="use the exact large-angle inversion of C3")
+    v_max: float = Field(2.0, gt=0, description="horizontal speed the position error may demand [m/s]")
+    vz_max: float = Field(1.5, gt=0, description="vertical speed the altitude error may demand [m/s]")
+    filter_omega: float = Field(
+        20.0, gt=0, description="natural frequency of the phi_d/theta_d command filter [rad/s]"
+    )
+    tilt_rate_max: float = Field(1.0, gt=0, description="rate limit of the filtered phi_d, theta_d [rad/s]")
+    tilt_acc_max: float = Field(
+        1.2, gt=0, description="acceleration limit of the filtered phi_d, theta_d [rad/s^2]"
+    )
+    thesis_error_sign: bool = Field(
+        False,
+        description=(
+            "reproduce eq. 4.18 literally (e = x - x_d with +K_v gamma): positive feedback, "
+            "diverges (physics.md C1); for demonstration only"
+        ),
+    )
+
+    @field_validator("Lambda", "K_v")
+    @classmethod
+    def _positive(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        if any(g <= 0 for g in v):
+            raise ValueError(f"must be > 0 in every channel (got {list(v)})")
+        return v
+
+
+@njit(cache=True, error_model="numpy")
+def _limit2(a: float, b: float, limit: float) -> tuple[float, float]:
+    n = math.sqrt(a * a + b * b)
+    if n > limit:
+        return a * limit / n, b * limit / n
+    return a, b
+
+
+@njit(cache=True, error_model="numpy")
+def outer_loop(c: np.ndarray, x: np.ndarray, ref: np.ndarray, u: float, nu_z: float) -> tuple[float, float]:
+    """(phi_d, theta_d) [rad] from the x, y errors (eq. 4.19 or the exact form of C3)."""
+    M = c[F_M]
+    kp = c[F_KPO]
+    kd = c[F_KDO]
+    # a = x_dd_d - Kd_o e_dot - Kp_o e (eq. 4.19), with the position term written as a velocity
+    # demand (Kp_o / Kd_o) e limited to v_max: identical for small errors, no overshoot on steps
+    vx, vy = _limit2(-kp / kd * (x[ix.X] - ref[0]), -kp / kd * (x[ix.Y] - ref[1]), c[F_VMAX])
+    ax = ref[8] + kd * (ref[4] + vx - x[ix.VX])
+    ay = ref[9] + kd * (ref[5] + vy - x[ix.VY])
+    fx = M * ax + c[F_KT] * x[ix.VX]
+    fy = M * ay + c[F_KT] * x[ix.VY]
+    psi = x[ix.PSI]  # the measured yaw (C6: it may change fast)
+    sps = math.sin(psi)
+    cps = math.cos(psi)
+    if c[F_EXACT] != 0.0:
+        fz = max(nu_z, c[F_UFLOOR] * M * c[F_G])
+        fn = math.sqrt(fx * fx + fy * fy + fz * fz)
+        phi_d = math.asin(max(-1.0, min(1.0, (fx * sps - fy * cps) / fn)))
+        theta_d = math.atan2(fx * cps + fy * sps, fz)
+    else:
+        uu = max(u, c[F_UFLOOR] * M * c[F_G])  # thrust floor at start-up (C3)
+        phi_d = (fx * sps - fy * cps) / uu  # eq. 4.19 with m -> m + m_L
+        theta_d = (fx * cps + fy * sps) / uu
+    tilt = c[F_TILT]
+    return max(-tilt, min(tilt, phi_d)), max(-tilt, min(tilt, theta_d))
+
+
+@njit(cache=True, error_model="numpy")
+def command_filter(c: np.ndarray, state: np.ndarray, i: int, cmd: float) -> tuple[float, float, float]:
+    """Command filter of a commanded angle: (value, rate, acceleration) [rad, rad/s, rad/s^2].
+
+    In its linear range it is the critically damped v_dd + 2 w v_d + w^2 v = w^2 cmd; the rate
+    it aims for, (w / 2)(cmd - v), is capped by the rate limit and by the braking law
+    sqrt(2 a_max |cmd - v|), and the acceleration by a_max, so large commands are followed
+    without overshoot and within the vehicle's torque authority (docs/controllers.md).
+    state[i], state[i+1] hold value and rate; advanced by one control period.
+    """
+    w = c[F_WF]
+    v = state[i]
+    dv = state[i + 1]
+    acc = c[F_ACC]
+    e = cmd - v
+    target = 0.5 * w * e
+    brake = math.sqrt(2.0 * acc * abs(e))
+    limit = min(c[F_RATE], brake)
+    target = max(-limit, min(limit, target))
+    ddv = max(-acc, min(acc, 2.0 * w * (target - dv)))
+    ts = c[F_TS]
+    state[i + 1] = dv + ts * ddv
+    state[i] = v + ts * state[i + 1]
+    return v, dv, ddv
+
+
+@njit(cache=True, error_model="numpy")
+def gyro_momentum(c: np.ndarray, state: np.ndarray) -> float:
+    """Net rotor momentum h [kg m^2/s] from the previous thrusts (eqs 4.12-4.13, U5)."""
+    h = 0.0
+    for i in range(4):
+        t = state[S_TPREV + i]
+        if t > 0.0:
+            h += c[F_SPIN + i] * math.sqrt(t / c[F_B])
+    return c[F_IR] * h
+
+
+@njit(cache=True, error_model="numpy")
+def remember_thrusts(c: np.ndarray, state: np.ndarray, cmd: np.ndarray) -> None:
+    """Store the thrusts the command implies (clipped like the mixer) for the gyro estimate."""
+    for i in range(4):
+        t = 0.0
+        for j in range(4):
+            t += c[F_GINV + 4 * i + j] * cmd[j]
+        state[S_TPREV + i] = min(max(t, 0.0), c[F_TMAX])
+
+
+@njit(cache=True, error_model="numpy")
+def attitude_torque(
+    c: np.ndarray, x: np.ndarray,
+    phi_d: float, theta_d: float, psi_d: float, dphi_d: float, dtheta_d: float, dpsi_d: float,
+    ddphi_d: float, ddtheta_d: float, ddpsi_d: float,
+    h: float, sign: float, ex0: float, ex1: float, ex2: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """Body torques (tau_p, tau_q, tau_r) of the inner attitude loop (eq. 4.18 corrected).
+
+    The desired angles with their rates and accelerations; h the rotor momentum estimate;
+    (ex0, ex1, ex2) a generalized torque added before the W^-T map (zero for the FLC).
+    """
+    phi = x[ix.PHI]
+    theta = x[ix.THETA]
+    wp = x[ix.P]
+    wq = x[ix.Q]
+    wr = x[ix.R]
+    sph = math.sin(phi)
+    cph = math.cos(phi)
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    tth = sth / cth
+    # eta_dot = W^-1 w (eqs 3.12-3.14)
+    dphi = wp + wq * sph * tth + wr * cph * tth
+    dth = wq * cph - wr * sph
+    dpsi = (wq * sph + wr * cph) / cth
+    e0 = phi_d - phi
+    e1 = theta_d - theta
+    e2 = psi_d - x[ix.PSI]
+    e2 = (e2 + math.pi) % (2.0 * math.pi) - math.pi
+    de0 = dphi_d - dphi
+    de1 = dtheta_d - dth
+    de2 = dpsi_d - dpsi
+    # the literal thesis sign flips e (physics.md C1)
+    e0 *= sign
+    e1 *= sign
+    e2 *= sign
+    de0 *= sign
+    de1 *= sign
+    de2 *= sign
+    l0 = c[F_LAM]
+    l1 = c[F_LAM + 1]
+    l2 = c[F_LAM + 2]
+    g0 = c[F_KV] * (de0 + l0 * e0) + ex0  # K_v gamma (eq. 4.17)
+    g1 = c[F_KV + 1] * (de1 + l1 * e1) + ex1
+    g2 = c[F_KV + 2] * (de2 + l2 * e2) + ex2
+    vr0 = dphi_d + l0 * e0  # x_ad_dot + Lambda e
+    vr1 = dtheta_d + l1 * e1
+    vr2 = dpsi_d + l2 * e2
+    ar0 = ddphi_d + l0 * de0  # x_ad_dd + Lambda e_dot
+    ar1 = ddtheta_d + l1 * de1
+    ar2 = ddpsi_d + l2 * de2
+    # W v and W_dot v for W = [[1,0,-s_th],[0,c_ph,s_ph c_th],[0,-s_ph,c_ph c_th]]
+    wa0 = ar0 - sth * ar2
+    wa1 = cph * ar1 + sph * cth * ar2
+    wa2 = -sph * ar1 + cph * cth * ar2
+    wd0 = -cth * dth * vr2
+    wd1 = -sph * dphi * vr1 + (cph * cth * dphi - sph * sth * dth) * vr2
+    wd2 = -cph * dphi * vr1 + (-sph * cth * dphi - cph * sth * dth) * vr2
+    wv0 = vr0 - sth * vr2
+    wv1 = cph * vr1 + sph * cth * vr2
+    wv2 = -sph * vr1 + cph * cth * vr2
+    Ixx = c[F_IXX]
+    Iyy = c[F_IYY]
+    Izz = c[F_IZZ]
+    iw0 = Ixx * wp
+    iw1 = Iyy * wq
+    iw2 = Izz * wr
+    # W^-T g: solve W^T y = g. W^-1 = [[1, s tan, c tan], [0, c, -s], [0, s/c_th, c/c_th]]
+    y0 = g0
+    y1 = sph * tth * g0 + cph * g1 + sph / cth * g2
+    y2 = cph * tth * g0 - sph * g1 + cph / cth * g2
+    kr = c[F_KR]
+    # tau = I (W a_r + W_dot v_r) - (I w) x (W v_r) + W^-T (K_v gamma) + k_r w + w x (h e3)
+    tau0 = Ixx * (wa0 + wd0) - (iw1 * wv2 - iw2 * wv1) + y0 + kr * wp + wq * h
+    tau1 = Iyy * (wa1 + wd1) - (iw2 * wv0 - iw0 * wv2) + y1 + kr * wq - wp * h
+    tau2 = Izz * (wa2 + wd2) - (iw0 * wv1 - iw1 * wv0) + y2 + kr * wr
+    return tau0, tau1, tau2
+
+
+@njit(cache=True, error_model="numpy")
+def altitude_force(c: np.ndarray, x: np.ndarray, ref: np.ndarray, sign: float, extra: float) -> float:
+    """nu_z = K_v gamma_z + M (z_dd_d + Lambda e_dot) + k_t z_dot + M g + extra [N] (C2)."""
+    lam = c[F_LAM + 3]
+    # Lambda e is a velocity demand: limit it to vz_max (identical for small errors)
+    e = sign * max(-c[F_VZMAX] / lam, min(c[F_VZMAX] / lam, ref[2] - x[ix.Z]))
+    de = sign * (ref[6] - x[ix.VZ])
+    M = c[F_M]
+    return c[F_KV + 3] * (de + lam * e) + M * (ref[10] + lam * de) + c[F_KT] * x[ix.VZ] + M * c[F_G] + extra
+
+
+@njit(cache=True, error_model="numpy")
+def flc_step(
+    c: np.ndarray, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
+    aux: np.ndarray,
+) -> None:  # fmt: skip
+    """One FLC sample: cmd = (u, tau_p, tau_q, tau_r); aux[0:2] = (phi_d, theta_d)."""
+    sign = c[F_SIGN]
+    cphcth = math.cos(x[ix.PHI]) * math.cos(x[ix.THETA])
+    nu_z = altitude_force(c, x, ref, sign, 0.0)
+    u = max(nu_z / cphcth, 0.0)  # U3: u = F_z / (c_phi c_theta)
+    phi_d, theta_d = outer_loop(c, x, ref, u, nu_z)
+    if state[S_INIT] == 0.0:
+        state[S_INIT] = 1.0
+        state[S_PHIF] = phi_d
+        state[S_THF] = theta_d
+    pf, dpf, ddpf = command_filter(c, state, S_PHIF, phi_d)
+    tf, dtf, ddtf = command_filter(c, state, S_THF, theta_d)
+    h = gyro_momentum(c, state)
+    tau0, tau1, tau2 = attitude_torque(
+        c, x, pf, tf, ref[3], dpf, dtf, ref[7], ddpf, ddtf, ref[11], h, sign, 0.0, 0.0, 0.0
+    )
+    cmd[0] = u
+    cmd[1] = tau0
+    cmd[2] = tau1
+    cmd[3] = tau2
+    remember_thrusts(c, state, cmd)
+    aux[0] = phi_d
+    aux[1] = theta_d
+
+
+def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> np.ndarray:
+    """The flat parameter array of :func:`flc_step` (nominal model + gains)."""
+    c = np.zeros(NCP_FLC)
+    c[F_M] = nominal.total_mass
+    c[F_G] = nominal.g
+    c[F_IXX], c[F_IYY], c[F_IZZ] = nominal.Ixx, nominal.Iyy, nominal.Izz
+    c[F_KT], c[F_KR], c[F_IR], c[F_B] = nominal.k_t, nominal.k_r, nominal.I_r, nominal.b
+    c[F_TMAX] = nominal.thrust_max
+    c[F_GINV : F_GINV + 16] = np.linalg.inv(mixer_matrix(nominal.l, nominal.d)).ravel()
+    c[F_SPIN : F_SPIN + 4] = SPIN
+    c[F_LAM : F_LAM + 4] = gains.Lambda
+    c[F_KV : F_KV + 4] = gains.K_v
+    c[F_KPO], c[F_KDO], c[F_TILT], c[F_UFLOOR] = gains.Kp_o, gains.Kd_o, gains.tilt_max, gains.u_floor
+    c[F_EXACT] = 1.0 if gains.exact_tilt else 0.0
+    c[F_SIGN] = -1.0 if gains.thesis_error_sign else 1.0
+    c[F_VMAX], c[F_VZMAX] = gains.v_max, gains.vz_max
+    c[F_WF], c[F_RATE], c[F_ACC] = gains.filter_omega, gains.tilt_rate_max, gains.tilt_acc_max
+    c[F_TS] = control_period
+    return c
+
+
+class FLCController:
+    """The two-loop FLC on the controller's nominal parameters."""
+
+    kind = 1
+    aux_names = ("phi_d", "theta_d")
+
+    def __init__(self, nominal: Params, gains: FLCGains | None = None, control_period: float = 1e-3):
+        self.nominal = nominal
+        self.gains = gains or FLCGains()
+        self.control_period = control_period
+
+    def parameters(self) -> np.ndarray:
+        return flc_parameters(self.nominal, self.gains, self.control_period)
+
+    def init(self, params: Params) -> np.ndarray:
+        """Explicit state: filter not yet initialised, no previous thrusts."""
+        return np.zeros(NS_FLC)
+
+    def step(
+        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        new = state.copy()
+        cmd = np.zeros(4)
+        flc_step(self.parameters(), new, t, x, ref, cmd, np.zeros(4))
+        return new, cmd

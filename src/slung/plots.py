@@ -1,0 +1,207 @@
+"""Result figures, one named function per thesis figure group (matplotlib, Agg when headless).
+
+Each function takes a :class:`~slung.result.Result` and returns a matplotlib Figure. Angles are
+shown in degrees; everything else in SI units. ``FIGURES`` maps group names to functions, so
+``slung plot`` and ``slung reproduce`` iterate over it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from slung.result import Result
+
+__all__ = [
+    "FIGURES",
+    "attitude",
+    "load_angles",
+    "load_force",
+    "position",
+    "rotor_thrusts",
+    "save_figures",
+    "tracking_3d",
+    "tracking_xy",
+]
+
+_REF = {"color": "0.35", "linestyle": "--", "linewidth": 1.2}
+
+
+def _figure(rows: int = 1, height: float = 3.2, **kw: Any) -> tuple[Figure, Any]:
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(rows, 1, figsize=(7.5, height * rows), squeeze=False, sharex=True, **kw)
+    return fig, axes[:, 0]
+
+
+def _title(fig: Figure, result: Result, what: str) -> None:
+    fig.suptitle(f"{result.scenario.get('name', '')}: {what}", fontsize=11)
+    fig.tight_layout()
+
+
+def tracking_3d(result: Result) -> Figure:
+    """3D track of the vehicle against the reference (thesis Figs 5.1, 5.9, ...)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(7.5, 6.0))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(result["x_ref"], result["y_ref"], result["z_ref"], label="reference", **_REF)
+    ax.plot(result["x"], result["y"], result["z"], label="vehicle", color="C0")
+    if result.params.load_attached:
+        from slung.plant import load_position
+
+        p = result.params
+        lp = np.array([load_position(x, p) for x in _states(result)[:: max(1, result.time.size // 800)]])
+        ax.plot(lp[:, 0], lp[:, 1], lp[:, 2], label="load", color="C3", linewidth=0.8)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(loc="upper left")
+    _title(fig, result, "3D tracking")
+    return fig
+
+
+def tracking_xy(result: Result) -> Figure:
+    """XY view of the track against the reference (thesis Figs 5.2, 5.10, ...)."""
+    fig, (ax,) = _figure(1, 5.5)
+    ax.plot(result["x_ref"], result["y_ref"], label="reference", **_REF)
+    ax.plot(result["x"], result["y"], label="vehicle", color="C0")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    _title(fig, result, "XY tracking")
+    return fig
+
+
+def attitude(result: Result) -> Figure:
+    """phi, theta, psi with the outer loop's phi_d, theta_d (thesis Figs 5.3-5.5, ...)."""
+    fig, axes = _figure(3, 2.4)
+    t = result.time
+    for ax, name, cmd, label in zip(
+        axes, ("phi", "theta", "psi"), ("phi_d", "theta_d", "psi_ref"), ("φ", "θ", "ψ"), strict=True
+    ):
+        if cmd in result.dataset:
+            ax.plot(t, np.degrees(result[cmd]), label=f"{label} commanded", **_REF)
+        ax.plot(t, np.degrees(result[name]), label=label, color="C0")
+        ax.set_ylabel(f"{label} [deg]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "attitude")
+    return fig
+
+
+def position(result: Result) -> Figure:
+    """x, y, z against the reference (thesis Figs 5.6-5.8, ...)."""
+    fig, axes = _figure(3, 2.4)
+    t = result.time
+    for ax, name in zip(axes, ("x", "y", "z"), strict=True):
+        ax.plot(t, result[f"{name}_ref"], label=f"{name} reference", **_REF)
+        ax.plot(t, result[name], label=name, color="C0")
+        ax.set_ylabel(f"{name} [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "position")
+    return fig
+
+
+def load_angles(result: Result) -> Figure:
+    """Load swing angles phiL, thetaL, inertial and hook-frame (thesis Figs 5.43-5.44, ...)."""
+    fig, axes = _figure(2, 2.6)
+    t = result.time
+    for ax, name, label in zip(axes, ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
+        ax.plot(t, np.degrees(result[name]), label=f"{label} (inertial)", color="C3")
+        if f"{name}_H" in result.dataset:
+            ax.plot(t, np.degrees(result[f"{name}_H"]), label=f"{label} (hook frame)", color="C1",
+                    linewidth=0.8, alpha=0.8)  # fmt: skip
+        ax.set_ylabel(f"{label} [deg]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "load swing angles")
+    return fig
+
+
+def load_force(result: Result) -> Figure:
+    """Force of the load on the vehicle, inertial axes (thesis Figs 5.45-5.47, ...)."""
+    fig, axes = _figure(3, 2.3)
+    t = result.time
+    for ax, name in zip(axes, ("Fx", "Fy", "Fz"), strict=True):
+        ax.plot(t, result[name], color="C2")
+        ax.set_ylabel(f"{name} [N]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "load force on the vehicle")
+    return fig
+
+
+def rotor_thrusts(result: Result) -> Figure:
+    """Rotor thrusts T1..T4 with the thrust limit."""
+    fig, (ax,) = _figure(1, 3.6)
+    t = result.time
+    for i in range(1, 5):
+        ax.plot(t, result[f"T{i}"], label=f"T{i}", linewidth=1.0)
+    ax.axhline(result.params.thrust_max, color="k", linestyle=":", label="limit")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("thrust [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8, ncol=5)
+    _title(fig, result, "rotor thrusts")
+    return fig
+
+
+def _states(result: Result) -> np.ndarray:
+    from slung.plant import STATE_NAMES
+
+    return np.stack([result[n] for n in STATE_NAMES], axis=1)
+
+
+FIGURES: dict[str, Callable[[Result], Figure]] = {
+    "tracking_3d": tracking_3d,
+    "tracking_xy": tracking_xy,
+    "attitude": attitude,
+    "position": position,
+    "load_angles": load_angles,
+    "load_force": load_force,
+    "rotor_thrusts": rotor_thrusts,
+}
+"""Figure groups by name."""
+
+LOAD_FIGURES = ("load_angles", "load_force")
+
+
+def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None = None) -> list[Path]:
+    """Write each figure group as ``out/<group>.png``; load figures only when a load is attached."""
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(groups) if groups is not None else list(FIGURES)
+    if not result.params.load_attached:
+        names = [n for n in names if n not in LOAD_FIGURES]
+    paths = []
+    for name in names:
+        fig = FIGURES[name](result)
+        path = out / f"{name}.png"
+        tmp = out / f".{name}.png.part"
+        fig.savefig(tmp, dpi=110, format="png")
+        plt.close(fig)
+        tmp.replace(path)
+        paths.append(path)
+    return paths
