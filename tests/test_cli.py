@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
+import pytest
 from typer.testing import CliRunner
 
 import slung
@@ -16,10 +18,35 @@ runner = CliRunner()
 def test_run_hover_writes_result(tmp_path):
     res = runner.invoke(app, ["run", "hover", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
-    assert "completed" in res.output and "max_position_error" in res.output
+    assert "completed" in res.output and "rms_error" in res.output
     r = slung.load_result(tmp_path / "result.nc")
     assert r.status is slung.SimStatus.COMPLETED
     assert r.time[-1] == 20.0
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == "COMPLETED" and metrics["rms_error"] == r.metrics()["rms_error"]
+    assert (tmp_path / "position.png").exists()
+
+
+def test_plot_rewrites_figures(tmp_path):
+    assert runner.invoke(app, ["run", "takeoff", "--out", str(tmp_path), "--no-figures"]).exit_code == 0
+    assert not (tmp_path / "position.png").exists()
+    res = runner.invoke(app, ["plot", str(tmp_path / "result.nc"), "--out", str(tmp_path / "f")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "f" / "position.png").exists()
+    res = runner.invoke(app, ["plot", str(tmp_path / "missing.nc")])
+    assert res.exit_code == 2 and "cannot read" in res.output
+
+
+def test_reproduce_writes_report(tmp_path):
+    res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    html = (tmp_path / "report.html").read_text()
+    for fig in ("5.1", "5.16", "5.41", "5.63"):
+        assert f"thesis Figs {fig}" in html or f", {fig}" in html
+    assert "Departures from the thesis" in html and "data:image/png;base64" in html
+    summary = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(summary) >= {"square-flc", "eight-flc", "square-flc-load", "eight-flc-load"}
+    assert (tmp_path / "square-flc-load" / "load_angles.png").exists()
 
 
 def test_scenarios_lists_bundled_with_descriptions():
@@ -28,15 +55,31 @@ def test_scenarios_lists_bundled_with_descriptions():
     assert "hover" in res.output and "takeoff" in res.output and "Take off" in res.output
 
 
-def test_bad_scenario_is_one_line_error(tmp_path):
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("duration = 5.0\n[params]\nm = -3.0\n", "params.m: must be > 0"),
+        ("duration = 5.0\n[params]\nL = -2.0\n", "params.L: must be > 0"),
+        ("duration = 5.0\nspeed = 3\n", "speed: unknown key"),
+        ("duration = [5.0\n", "cannot read scenario"),
+        ("duration = 5.0\n[controller]\nkind = 'pid'\n", "controller"),
+    ],
+)
+def test_bad_scenario_is_one_line_error_and_writes_nothing(tmp_path, text, needle):
     bad = tmp_path / "bad.toml"
-    bad.write_text("duration = 5.0\n[params]\nm = -3.0\n")
-    res = runner.invoke(app, ["run", str(bad), "--out", str(tmp_path)])
+    bad.write_text(text)
+    out = tmp_path / "out"
+    res = runner.invoke(app, ["run", str(bad), "--out", str(out)])
     assert res.exit_code == 2
-    assert "params.m: must be > 0" in res.output
-    assert "Traceback" not in res.output
-    res = runner.invoke(app, ["run", "no-such-scenario"])
+    assert needle in res.output
+    assert res.output.strip().count("\n") == 0 and "Traceback" not in res.output
+    assert not out.exists()
+
+
+def test_unknown_scenario_name_is_one_line_error(tmp_path):
+    res = runner.invoke(app, ["run", "no-such-scenario", "--out", str(tmp_path / "o")])
     assert res.exit_code == 2 and "unknown scenario" in res.output
+    assert not (tmp_path / "o").exists()
 
 
 def test_help_does_not_import_the_numerics():

@@ -17,7 +17,7 @@ from slung.scenario import load
 def _scenario(**changes) -> Scenario:
     data = load("hover").model_dump()
     for key, value in changes.items():
-        if isinstance(value, dict) and isinstance(data.get(key), dict):
+        if isinstance(value, dict) and isinstance(data.get(key), dict) and "kind" not in value:
             data[key] = {**data[key], **value}
         else:
             data[key] = value
@@ -54,8 +54,8 @@ def test_hover_holds_position_with_load_still():
     r = slung.simulate("hover")
     assert r.status is SimStatus.COMPLETED
     m = r.metrics()
-    assert m["max_position_error"] < 1e-9
-    assert m["max_swing"] < 1e-9
+    assert m["max_error"] < 1e-9
+    assert m["peak_swing"] < 1e-9
     assert np.allclose(r["Fz"], -r.params.m_L * r.params.g, atol=1e-9)  # the load's weight
     assert np.allclose(r["u"], r.params.total_mass * r.params.g, rtol=1e-12)
 
@@ -77,7 +77,7 @@ def test_takeoff_rests_on_ground_then_climbs():
     assert np.all(z[t <= 1.0] == 0.0)  # resting before the reference rises
     assert np.all(z >= 0.0)
     assert z[-1] == pytest.approx(5.0, abs=1e-3)
-    assert r.metrics()["max_position_error"] < 0.05
+    assert r.metrics()["max_error"] < 0.05
 
 
 def test_gentle_descent_lands_and_fast_fall_crashes():
@@ -182,7 +182,7 @@ def test_bad_scenarios_raise_one_line(change, needle):
 
 
 def test_unknown_scenario_name():
-    with pytest.raises(ScenarioError, match="unknown scenario 'nope'; bundled: hover"):
+    with pytest.raises(ScenarioError, match="unknown scenario 'nope'; bundled: .*hover"):
         slung.simulate("nope")
 
 

@@ -71,7 +71,8 @@ class Result:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".part")
-        self.dataset.to_netcdf(tmp, engine="h5netcdf")
+        encoding = {name: {"zlib": True, "complevel": 4} for name in self.dataset.data_vars}
+        self.dataset.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
         tmp.replace(path)
         return path
 

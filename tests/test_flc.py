@@ -1,0 +1,117 @@
+"""The feedback-linearization controller on the thesis trajectories, steps and the sign pin."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import slung
+from slung import Scenario, SimStatus
+from slung.scenario import load
+
+
+def _variant(name: str, **changes) -> Scenario:
+    data = load(name).model_dump()
+    for key, value in changes.items():
+        if isinstance(value, dict) and isinstance(data.get(key), dict) and "kind" not in value:
+            data[key] = {**data[key], **value}
+        else:
+            data[key] = value
+    return Scenario.from_dict(data)
+
+
+@pytest.fixture(scope="module")
+def square():
+    return slung.simulate("square-flc")
+
+
+def test_square_without_load_tracks(square):
+    m = square.metrics()
+    assert square.status is SimStatus.COMPLETED
+    assert m["rms_error"] < 0.10
+    final = np.array([square[n][-1] for n in ("x", "y", "z")])
+    last_ref = np.array([square[f"{n}_ref"][-1] for n in ("x", "y", "z")])
+    assert np.linalg.norm(final - last_ref) < 0.05
+    assert np.allclose(last_ref, [4.0, 4.0, 5.0])  # the diagonal ends at the far corner
+    assert m["time_at_thrust_limit"] == 0.0
+
+
+def test_outer_loop_commands_are_followed(square):
+    """phi_d, theta_d come from the outer loop and the inner loop follows them."""
+    assert np.max(np.abs(square["theta_d"])) > math.radians(2.0)
+    assert np.max(np.abs(square["theta"] - square["theta_d"])) < math.radians(1.0)
+    assert np.max(np.abs(square["psi"])) < 1e-3
+
+
+def test_eight_without_load_tracks():
+    r = slung.simulate("eight-flc")
+    assert r.status is SimStatus.COMPLETED
+    assert r.metrics()["rms_error"] < 0.15
+    assert np.ptp(r["x"]) == pytest.approx(8.0, abs=0.1)  # the lemniscate is 2 size long
+    assert np.ptp(r["y"]) == pytest.approx(4.0, abs=0.1)
+
+
+def test_load_swing_is_sustained_after_stops_without_antiswing():
+    r = slung.simulate("square-flc-load")
+    m = r.metrics()
+    assert r.status is SimStatus.COMPLETED
+    assert m["rms_error"] < 0.10
+    assert m["residual_swing"] > math.radians(0.5)  # the load still swings once stopped
+    # after the first stop the load oscillates at its pendulum frequency: it swings, not creeps
+    t0, t1 = r.dwells[1]
+    window = (r.time > t0) & (r.time < t1)
+    crossings = np.count_nonzero(np.diff(np.sign(r["phiL"][window])) != 0)
+    assert crossings >= 6
+
+
+def _step(axis: str, size: float, load_attached: bool) -> tuple[slung.Result, float]:
+    target = [0.0, 0.0, 6.0]
+    target["xyz".index(axis)] += size
+    sc = _variant(
+        "square-flc",
+        duration=25.0,
+        params={"load_attached": load_attached, "load_drag": False},
+        initial={"position": (0.0, 0.0, 6.0)},
+        trajectory={"kind": "hold", "start": tuple(target)},
+    )
+    return slung.simulate(sc), target["xyz".index(axis)]
+
+
+@pytest.mark.parametrize(("axis", "size", "load_attached"),
+                         [("x", 1.0, False), ("x", 5.0, False), ("x", 1.0, True), ("x", 5.0, True),
+                          ("z", 1.0, False), ("z", 2.0, True)])  # fmt: skip
+def test_steps_settle_without_overshoot(axis, size, load_attached):
+    r, final = _step(axis, size, load_attached)
+    assert r.status is SimStatus.COMPLETED
+    y = r[axis]
+    overshoot = (np.max(y) - final) / size
+    assert overshoot < 0.10
+    assert abs(y[-1] - final) < 0.02 * size
+
+
+def test_literal_thesis_error_sign_diverges():
+    """Eq. 4.18 as printed (e = x - x_d with +K_v gamma) is positive feedback (physics.md C1)."""
+    flipped = _variant("square-flc", duration=30.0,
+                       controller={"kind": "flc", "gains": {"thesis_error_sign": True}})  # fmt: skip
+    r = slung.simulate(flipped)
+    assert not r.status.ok
+    assert r.time[-1] < 30.0
+
+
+def test_exact_tilt_form_also_tracks():
+    sc = _variant("square-flc", controller={"kind": "flc", "gains": {"exact_tilt": True}})
+    assert slung.simulate(sc).metrics()["rms_error"] < 0.10
+
+
+def test_nominal_parameters_are_the_controllers_own():
+    """A controller that believes the vehicle is lighter hovers low (thesis 4.11 has no integrator)."""
+    sc = _variant("square-flc", duration=20.0, trajectory={"kind": "hold", "start": (0, 0, 5)},
+                  initial={"position": (0.0, 0.0, 5.0)},
+                  controller={"kind": "flc", "nominal": {"m": 1.8}})  # fmt: skip
+    r = slung.simulate(sc)
+    # steady state: K_v Lambda e = (m - m_nominal) g
+    gains = sc.controller.gains
+    expected = (2.0 - 1.8) * 9.81 / (gains.K_v[3] * gains.Lambda[3])
+    assert 5.0 - r["z"][-1] == pytest.approx(expected, rel=0.02)

@@ -1,0 +1,53 @@
+"""Every bundled scenario runs headless and every figure function writes a file."""
+
+from __future__ import annotations
+
+import pytest
+
+import slung
+from slung.plots import FIGURES, save_figures
+from slung.scenario import bundled, describe_bundled, load
+
+
+@pytest.mark.parametrize("name", bundled())
+def test_bundled_scenario_runs(name):
+    sc = load(name)
+    assert sc.description
+    r = slung.simulate(sc)
+    assert r.status.ok, (name, r.message)
+    assert r.time[-1] == pytest.approx(sc.duration)
+    for group in sc.report.thesis_figures:
+        assert group in FIGURES
+
+
+def test_thesis_reproduction_covers_the_chapter_5_figures():
+    numbers = set()
+    for name in bundled():
+        sc = load(name)
+        if sc.report.thesis:
+            for nums in sc.report.thesis_figures.values():
+                numbers.update(nums)
+    wanted = {f"5.{i}" for i in (*range(1, 17), *range(41, 64))}
+    assert wanted <= numbers
+
+
+def test_every_figure_function_writes_a_file(tmp_path):
+    r = slung.simulate("square-flc-load")
+    paths = save_figures(r, tmp_path)
+    assert {p.stem for p in paths} == set(FIGURES)
+    for p in paths:
+        assert p.stat().st_size > 10_000
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob("*.part"))
+
+
+def test_no_load_figures_without_a_load(tmp_path):
+    r = slung.simulate("takeoff")
+    stems = {p.stem for p in save_figures(r, tmp_path)}
+    assert "load_angles" not in stems and "tracking_3d" in stems
+
+
+def test_scenario_listing_has_one_line_each():
+    listing = dict(describe_bundled())
+    assert {"square-flc", "eight-flc", "square-flc-load", "eight-flc-load"} <= set(listing)
+    assert all(desc and "\n" not in desc for desc in listing.values())
