@@ -77,10 +77,19 @@ def main() -> None:
     t_loop = _best(lambda: slung.simulate(sc))
     loop_us = t_loop / 60_000 * 1e6
 
+    flc = load("square-flc-load")
+    slung.simulate(flc)
+    t_flc = _best(lambda: slung.simulate(flc))
+    flc_us = t_flc / round(flc.duration / flc.dt) * 1e6
+
     print("slung engine benchmark (dt = 1 ms, thesis vehicle with the 1 kg load)")
-    print(f"  plant RK4 step (open loop, I_r on)  : {plant_us:7.3f} us/step  ({1e-3 / (plant_us * 1e-6):,.0f}x real time)")
+    print(
+        f"  plant RK4 step (open loop, I_r on)  : {plant_us:7.3f} us/step  ({1e-3 / (plant_us * 1e-6):,.0f}x real time)"
+    )
     print(f"  whole loop, hover controller, 60 s  : {loop_us:7.3f} us/step  ({t_loop * 1e3:.1f} ms wall, "
           f"{t_loop / 60:.2e} s wall per simulated s, {60 / t_loop:,.0f}x real time)")  # fmt: skip
+    print(f"  whole loop, FLC, square-flc-load    : {flc_us:7.3f} us/step  ({t_flc * 1e3:.1f} ms wall for "
+          f"{flc.duration:.0f} s, {t_flc / flc.duration:.2e} s wall per simulated s)")  # fmt: skip
     print(f"  first-call compile (cold cache)     : {first_call_compile_seconds():7.2f} s")
     print(f"  second process start-up, warm cache : {warm_start_seconds():7.2f} s (import + 1 s hover)")
 
