@@ -58,7 +58,7 @@ def test_load_swing_is_sustained_after_stops_without_antiswing():
     m = r.metrics()
     assert r.status is SimStatus.COMPLETED
     assert m["rms_error"] < 0.10
-    assert m["residual_swing"] > math.radians(0.5)  # the load still swings once stopped
+    assert m["residual_swing"] > math.radians(0.1)  # still swinging 5-10 s after the stops
     # after the first stop the load oscillates at its pendulum frequency: it swings, not creeps
     t0, t1 = r.dwells[1]
     window = (r.time > t0) & (r.time < t1)

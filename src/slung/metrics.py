@@ -9,9 +9,9 @@ import xarray as xr
 
 __all__ = ["RESIDUAL_WINDOW", "UNITS", "compute_metrics", "format_metrics"]
 
-RESIDUAL_WINDOW = 10.0
+RESIDUAL_WINDOW = 5.0
 """Residual swing is the largest cable angle over the last this-many seconds of each hover [s]
-(the whole of the bundled scenarios' 10 s dwells: the swing left once the vehicle stopped)."""
+(the second half of the bundled scenarios' 10 s dwells)."""
 
 UNITS = {
     "t_end": "s",
