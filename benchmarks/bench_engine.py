@@ -84,7 +84,8 @@ def main() -> None:
 
     print("slung engine benchmark (dt = 1 ms, thesis vehicle with the 1 kg load)")
     print(
-        f"  plant RK4 step (open loop, I_r on)  : {plant_us:7.3f} us/step  ({1e-3 / (plant_us * 1e-6):,.0f}x real time)"
+        f"  plant RK4 step (open loop, I_r on)  : {plant_us:7.3f} us/step  "
+        f"({1e-3 / (plant_us * 1e-6):,.0f}x real time)"
     )
     print(f"  whole loop, hover controller, 60 s  : {loop_us:7.3f} us/step  ({t_loop * 1e3:.1f} ms wall, "
           f"{t_loop / 60:.2e} s wall per simulated s, {60 / t_loop:,.0f}x real time)")  # fmt: skip
