@@ -44,6 +44,9 @@ _LOAD_GROUND = int(SimStatus.LOAD_GROUND_STRIKE)
 _DIVERGED = int(SimStatus.DIVERGED)
 _ATT = int(SimStatus.ATTITUDE_LIMIT)
 _CABLE = int(SimStatus.CABLE_LIMIT)
+_GROUNDED = int(SimStatus.GROUNDED)
+GROUNDED_REF_Z = 0.5
+"""A slow touchdown with the reference altitude above this [m] is GROUNDED, not LANDED."""
 
 
 @njit(cache=True, error_model="numpy")
@@ -156,6 +159,8 @@ def run_loop(
                 tilt = math.acos(max(-1.0, min(1.0, math.cos(xn[ix.PHI]) * math.cos(xn[ix.THETA]))))
                 slow = -xn[ix.VZ] <= lim[LIM_VZ] and vh <= lim[LIM_VH]
                 status = _LANDED if slow and tilt <= lim[LIM_TILT] else _CRASHED
+                if status == _LANDED and ref[2] > GROUNDED_REF_Z:
+                    status = _GROUNDED
             for i in range(ix.NX):
                 x[i] = xn[i]
             if status < 0:
@@ -186,6 +191,7 @@ def _log(
     for i in range(4):
         u_log[j, i] = u[i]
         T_log[j, i] = thrusts[i]
+    for i in range(aux.shape[0]):
         aux_log[j, i] = aux[i]
     for i in range(12):
         ref_log[j, i] = ref[i]

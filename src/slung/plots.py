@@ -19,12 +19,18 @@ if TYPE_CHECKING:
     from slung.result import Result
 
 __all__ = [
+    "COMPARE_FIGURES",
     "FIGURES",
     "attitude",
+    "compare_3d",
+    "compare_position",
+    "compare_xy",
     "load_angles",
     "load_force",
+    "nn_weights",
     "position",
     "rotor_thrusts",
+    "save_comparisons",
     "save_figures",
     "tracking_3d",
     "tracking_xy",
@@ -166,6 +172,78 @@ def rotor_thrusts(result: Result) -> Figure:
     return fig
 
 
+def nn_weights(result: Result) -> Figure:
+    """Frobenius norms of the NN-FLC's weights W and V over time."""
+    fig, axes = _figure(2, 2.6)
+    t = result.time
+    for ax, name in zip(axes, ("W_norm", "V_norm"), strict=True):
+        ax.plot(t, result[name], color="C4")
+        ax.set_ylabel(f"|{name[0]}|_F")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "network weight norms")
+    return fig
+
+
+# --- comparisons of several runs (label -> result) ---
+
+
+def compare_position(results: dict[str, Result]) -> Figure:
+    """x, y, z of several runs against the reference (thesis Figs 5.85-5.86)."""
+    fig, axes = _figure(3, 2.4)
+    first = next(iter(results.values()))
+    for ax, name in zip(axes, ("x", "y", "z"), strict=True):
+        ax.plot(first.time, first[f"{name}_ref"], label="reference", **_REF)
+        for k, (label, r) in enumerate(results.items()):
+            ax.plot(r.time, r[name], label=label, color=f"C{k}")
+        ax.set_ylabel(f"{name} [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("position: " + " vs ".join(results), fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def compare_xy(results: dict[str, Result]) -> Figure:
+    """XY tracks of several runs (thesis Fig. 5.95)."""
+    fig, (ax,) = _figure(1, 5.5)
+    first = next(iter(results.values()))
+    ax.plot(first["x_ref"], first["y_ref"], label="reference", **_REF)
+    for k, (label, r) in enumerate(results.items()):
+        ax.plot(r["x"], r["y"], label=f"{label} ({r.status.name.lower()})", color=f"C{k}")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle("XY tracking: " + " vs ".join(results), fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def compare_3d(results: dict[str, Result]) -> Figure:
+    """3D tracks of several runs (thesis Fig. 5.94)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(7.5, 6.0))
+    ax = fig.add_subplot(projection="3d")
+    first = next(iter(results.values()))
+    ax.plot(first["x_ref"], first["y_ref"], first["z_ref"], label="reference", **_REF)
+    for k, (label, r) in enumerate(results.items()):
+        ax.plot(r["x"], r["y"], r["z"], label=f"{label} ({r.status.name.lower()})", color=f"C{k}")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle("3D tracking: " + " vs ".join(results), fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
 def _states(result: Result) -> np.ndarray:
     from slung.plant import STATE_NAMES
 
@@ -180,28 +258,48 @@ FIGURES: dict[str, Callable[[Result], Figure]] = {
     "load_angles": load_angles,
     "load_force": load_force,
     "rotor_thrusts": rotor_thrusts,
+    "nn_weights": nn_weights,
 }
-"""Figure groups by name."""
+"""Figure groups of one run, by name."""
+
+COMPARE_FIGURES: dict[str, Callable[[dict[str, Result]], Figure]] = {
+    "compare_position": compare_position,
+    "compare_xy": compare_xy,
+    "compare_3d": compare_3d,
+}
+"""Figure groups comparing several runs (label -> result), by name."""
 
 LOAD_FIGURES = ("load_angles", "load_force")
 
 
 def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None = None) -> list[Path]:
     """Write each figure group as ``out/<group>.png``; load figures only when a load is attached."""
-    import matplotlib.pyplot as plt
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     names = list(groups) if groups is not None else list(FIGURES)
     if not result.params.load_attached:
         names = [n for n in names if n not in LOAD_FIGURES]
-    paths = []
-    for name in names:
-        fig = FIGURES[name](result)
-        path = out / f"{name}.png"
-        tmp = out / f".{name}.png.part"
-        fig.savefig(tmp, dpi=110, format="png")
-        plt.close(fig)
-        tmp.replace(path)
-        paths.append(path)
-    return paths
+    if "W_norm" not in result.dataset:
+        names = [n for n in names if n != "nn_weights"]
+    return [_save(FIGURES[name](result), out / f"{name}.png") for name in names]
+
+
+def save_comparisons(
+    results: dict[str, Result], out: str | Path, groups: Iterable[str] | None = None
+) -> list[Path]:
+    """Write each comparison group as ``out/<group>.png``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(groups) if groups is not None else list(COMPARE_FIGURES)
+    return [_save(COMPARE_FIGURES[name](results), out / f"{name}.png") for name in names]
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    """Save through a temporary file, so a figure is never half-written."""
+    import matplotlib.pyplot as plt
+
+    tmp = path.with_name(f".{path.name}.part")
+    fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    tmp.replace(path)
+    return path

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from slung.metrics import format_metrics
-from slung.plots import FIGURES, save_figures
+from slung.plots import COMPARE_FIGURES, FIGURES, save_comparisons, save_figures
 from slung.result import Result
 from slung.scenario import Scenario, bundled, load
 
@@ -61,6 +61,10 @@ def _img(path: Path) -> str:
     return f'<img src="data:image/png;base64,{data}" alt="{html.escape(path.stem)}">'
 
 
+def _label(sc: Scenario) -> str:
+    return sc.report.label or sc.name
+
+
 def _section(sc: Scenario, result: Result, figures: list[Path]) -> str:
     rows = "".join(
         f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
@@ -99,13 +103,22 @@ def reproduce(
 
     out = Path(out)
     names = names if names is not None else thesis_scenarios()
-    sections, summary = [], {}
-    for name in names:
+    scenarios = {name: load(name) for name in names}
+    for sc in list(scenarios.values()):  # runs a comparison needs, even if not asked for
+        for other in sc.report.compare:
+            scenarios.setdefault(other, load(other))
+    results: dict[str, Result] = {}
+    for name, sc in scenarios.items():
         if on_start is not None:
             on_start(name)
-        sc = load(name)
-        result = simulate(sc, progress=progress)
+        results[name] = simulate(sc, progress=progress)
+    sections, summary = [], {}
+    for name in names:
+        sc, result = scenarios[name], results[name]
         figures = write_run(result, out / name)
+        if sc.report.compare:
+            runs = {_label(sc): result, **{_label(scenarios[o]): results[o] for o in sc.report.compare}}
+            figures += save_comparisons(runs, out / name, _compare_groups(sc))
         summary[name] = {"status": result.status.name, **result.metrics()}
         sections.append(_section(sc, result, figures))
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
@@ -131,6 +144,12 @@ Figure groups: {", ".join(FIGURES)}. Angles in degrees, lengths in metres.</p>
     tmp.write_text(doc)
     tmp.replace(path)
     return path
+
+
+def _compare_groups(sc: Scenario) -> list[str]:
+    """The comparison figures a scenario names (all of them if it names none)."""
+    named = [g for g in sc.report.thesis_figures if g in COMPARE_FIGURES]
+    return named or list(COMPARE_FIGURES)
 
 
 def _deg(value: float | None) -> str:

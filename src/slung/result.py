@@ -24,7 +24,10 @@ UNITS = {
     "x_ref": "m", "y_ref": "m", "z_ref": "m", "psi_ref": "rad",
     "vx_ref": "m/s", "vy_ref": "m/s", "vz_ref": "m/s", "dpsi_ref": "rad/s",
     "ax_ref": "m/s^2", "ay_ref": "m/s^2", "az_ref": "m/s^2", "ddpsi_ref": "rad/s^2",
-    "phi_d": "rad", "theta_d": "rad",
+    "phi_d": "rad", "theta_d": "rad", "W_norm": "1", "V_norm": "1",
+    "nn_phi": "N m", "nn_theta": "N m", "nn_psi": "N m", "nn_z": "N",
+    "phi_f": "rad", "theta_f": "rad", "dphi_f": "rad/s", "dtheta_f": "rad/s",
+    "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2",
 }  # fmt: skip
 
 

@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from slung.control.flc import FLCGains
 from slung.control.hover import HoverGains
+from slung.control.nnflc import NNFLCGains
 from slung.params import Params, ParamsError, format_validation_error
 from slung.trajectory import Reference, eight, hold, route, square
 
@@ -66,7 +67,14 @@ class FLCSpec(_ControllerBase):
     gains: FLCGains = Field(default_factory=FLCGains)
 
 
-ControllerSpec = Annotated[HoverSpec | FLCSpec, Field(discriminator="kind")]
+class NNFLCSpec(_ControllerBase):
+    """The thesis's neural-network FLC (section 4.2), learning the inner loop online."""
+
+    kind: Literal["nnflc"] = "nnflc"
+    gains: NNFLCGains = Field(default_factory=NNFLCGains)
+
+
+ControllerSpec = Annotated[HoverSpec | FLCSpec | NNFLCSpec, Field(discriminator="kind")]
 
 
 class _TrajBase(BaseModel):
@@ -124,11 +132,12 @@ class SquareSpec(_TrajBase):
     dwell: float = Field(10.0, ge=0, description="hover at each corner [s]")
     final_hover: float = Field(15.0, ge=10, description="hover after the last leg [s]")
     diagonal: bool = Field(True, description="fly the diagonal after the square")
+    laps: int = Field(1, ge=1, description="times the square is flown before the diagonal")
 
     def build(self, duration: float) -> Reference:
         return square(self.side, self.altitude, self.leg_duration, self.dwell,
                       self.takeoff_duration, self.final_hover, self.origin, self.diagonal,
-                      self.psi, self.t_start, self.start_altitude)  # fmt: skip
+                      self.psi, self.t_start, self.start_altitude, self.laps)  # fmt: skip
 
 
 class EightSpec(_TrajBase):
@@ -170,6 +179,8 @@ class ReportSpec(BaseModel):
     thesis_figures: dict[str, list[str]] = Field(
         default_factory=dict, description="figure group -> thesis figure numbers it reproduces"
     )
+    label: str = Field("", description="legend label in comparisons (default: the name)")
+    compare: list[str] = Field(default_factory=list, description="bundled scenarios to overlay on this one")
 
 
 class RotorFailure(BaseModel):
@@ -229,9 +240,9 @@ class Scenario(BaseModel):
         except ParamsError as exc:
             raise ValueError(f"controller.nominal: {exc}") from None
         if self.report.thesis_figures:
-            from slung.plots import FIGURES
+            from slung.plots import COMPARE_FIGURES, FIGURES
 
-            unknown = sorted(set(self.report.thesis_figures) - set(FIGURES))
+            unknown = sorted(set(self.report.thesis_figures) - set(FIGURES) - set(COMPARE_FIGURES))
             if unknown:
                 raise ValueError(f"report.thesis_figures: unknown figure group(s) {unknown}")
         return self

@@ -14,6 +14,7 @@ import xarray as xr
 from slung.control.base import EXTERNAL, NAUX, Controller
 from slung.control.flc import FLCController
 from slung.control.hover import HoverController
+from slung.control.nnflc import NNFLCController
 from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, NSCRATCH, run_loop
 from slung.metrics import compute_metrics
 from slung.plant import layout as ix
@@ -50,6 +51,8 @@ def build_controller(sc: Scenario) -> Controller:
         return HoverController(sc.nominal_params, spec.gains)
     if spec.kind == "flc":
         return FLCController(sc.nominal_params, spec.gains, sc.control_period)
+    if spec.kind == "nnflc":
+        return NNFLCController(sc.nominal_params, spec.gains, sc.control_period)
     raise ScenarioError(f"controller.kind: unknown controller {spec.kind!r}")  # pragma: no cover
 
 

@@ -17,6 +17,7 @@ class SimStatus(IntEnum):
     DIVERGED = 4
     ATTITUDE_LIMIT = 5
     CABLE_LIMIT = 6
+    GROUNDED = 7
 
     @property
     def message(self) -> str:
@@ -45,4 +46,8 @@ _MESSAGES = {
     ),
     SimStatus.ATTITUDE_LIMIT: "Roll or pitch exceeded the attitude limit: the vehicle lost control.",
     SimStatus.CABLE_LIMIT: "A load angle exceeded the cable-angle limit: the load swung out of bounds.",
+    SimStatus.GROUNDED: (
+        "The vehicle sank to the ground and touched down slowly while its reference was still "
+        "in the air: it could not hold altitude."
+    ),
 }

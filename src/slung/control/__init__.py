@@ -3,5 +3,15 @@
 from slung.control.base import Controller
 from slung.control.flc import FLCController, FLCGains
 from slung.control.hover import HoverController, HoverGains
+from slung.control.nnflc import NNFLCController, NNFLCGains, NNGains
 
-__all__ = ["Controller", "FLCController", "FLCGains", "HoverController", "HoverGains"]
+__all__ = [
+    "Controller",
+    "FLCController",
+    "FLCGains",
+    "HoverController",
+    "HoverGains",
+    "NNFLCController",
+    "NNFLCGains",
+    "NNGains",
+]

@@ -19,6 +19,7 @@ from numba import njit
 
 from slung.control.flc import flc_step
 from slung.control.hover import hover_step
+from slung.control.nnflc import nnflc_step
 from slung.params import Params
 
 __all__ = ["EXTERNAL", "NAUX", "Controller", "controller_step"]
@@ -26,7 +27,7 @@ __all__ = ["EXTERNAL", "NAUX", "Controller", "controller_step"]
 EXTERNAL = -1
 """``kind`` of a controller sampled from Python."""
 
-NAUX = 4
+NAUX = 16
 """Auxiliary controller outputs logged each sample (e.g. phi_d, theta_d)."""
 
 
@@ -51,3 +52,5 @@ def controller_step(
         hover_step(c, state, t, x, ref, cmd, aux)
     elif kind == 1:
         flc_step(c, state, t, x, ref, cmd, aux)
+    elif kind == 2:
+        nnflc_step(c, state, t, x, ref, cmd, aux)

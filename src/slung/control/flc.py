@@ -44,8 +44,8 @@ F_GINV = 10  # 16 entries
 F_SPIN = 26  # 4 entries
 (F_LAM, F_KV) = (30, 34)  # 4 entries each: phi, theta, psi, z
 (F_KPO, F_KDO, F_TILT, F_UFLOOR, F_EXACT, F_SIGN) = range(38, 44)
-(F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS) = range(44, 50)
-NCP_FLC = 50
+(F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS, F_MASSFREE) = range(44, 51)
+NCP_FLC = 51
 
 # state layout
 S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = range(5)
@@ -83,6 +83,13 @@ class FLCGains(BaseModel):
     tilt_acc_max: float = Field(
         1.2, gt=0, description="acceleration limit of the filtered phi_d, theta_d [rad/s^2]"
     )
+    mass_free_outer: bool = Field(
+        False,
+        description=(
+            "outer loop takes the mass from the thrust (M = u / g near hover) instead of the "
+            "nominal M of eq. 4.19"
+        ),
+    )
     thesis_error_sign: bool = Field(
         False,
         description=(
@@ -118,6 +125,10 @@ def outer_loop(c: np.ndarray, x: np.ndarray, ref: np.ndarray, u: float, nu_z: fl
     vx, vy = _limit2(-kp / kd * (x[ix.X] - ref[0]), -kp / kd * (x[ix.Y] - ref[1]), c[F_VMAX])
     ax = ref[8] + kd * (ref[4] + vx - x[ix.VX])
     ay = ref[9] + kd * (ref[5] + vy - x[ix.VY])
+    if c[F_MASSFREE] != 0.0:
+        # the mass the thrust accelerates, estimated from the thrust itself: near hover
+        # u = M g, so M / u = 1 / g whatever the true mass (used by the NN-FLC)
+        M = max(u, c[F_UFLOOR] * M * c[F_G]) / c[F_G]
     fx = M * ax + c[F_KT] * x[ix.VX]
     fy = M * ay + c[F_KT] * x[ix.VY]
     psi = x[ix.PSI]  # the measured yaw (C6: it may change fast)
@@ -322,6 +333,7 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
     c[F_VMAX], c[F_VZMAX] = gains.v_max, gains.vz_max
     c[F_WF], c[F_RATE], c[F_ACC] = gains.filter_omega, gains.tilt_rate_max, gains.tilt_acc_max
     c[F_TS] = control_period
+    c[F_MASSFREE] = 1.0 if gains.mass_free_outer else 0.0
     return c
 
 

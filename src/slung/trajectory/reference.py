@@ -131,19 +131,20 @@ def square(
     psi: float = 0.0,
     t_start: float = 1.0,
     start_altitude: float = 0.0,
+    laps: int = 1,
 ) -> Reference:
     """Thesis Fig. 5.1: take off, fly a square of ``side`` [m] and its diagonal, hover.
 
     Take-off from (origin, start_altitude) to ``altitude``; corners (s,0), (s,s), (0,s), (0,0)
     relative to ``origin``; then the diagonal to (s,s) when ``diagonal``. Each leg lasts
     ``leg_duration`` [s] and is followed by a hover of ``dwell`` [s]; the last hover lasts
-    ``final_hover`` [s].
+    ``final_hover`` [s]. ``laps`` repeats the square before the diagonal.
     """
     ox, oy = origin
     b = _Builder((ox, oy, start_altitude), psi, t_start)
     b.leg((ox, oy, altitude), takeoff_duration)
     b.dwell(dwell)
-    corners = [(side, 0.0), (side, side), (0.0, side), (0.0, 0.0)]
+    corners = [(side, 0.0), (side, side), (0.0, side), (0.0, 0.0)] * laps
     if diagonal:
         corners.append((side, side))
     for k, (cx, cy) in enumerate(corners):

@@ -1,0 +1,84 @@
+"""Two-layer neural network with online tuning (thesis eqs 4.23-4.36, augmented per physics.md C4).
+
+y = W^T sigma_hat(V^T x): x has n_in entries (the last one is the constant 1 for the hidden
+thresholds), V is (n_in, L), sigma_hat = (1, sigma(z_1), ..., sigma(z_L)) with the logistic
+sigma (the leading 1 carries the output thresholds), W is (L + 1, n_out).
+
+Tuning laws (Lewis, Yesildirek & Liu 1996), with gamma the filtered error:
+
+    W_dot = F sigma_hat gamma^T - F sigma_hat' V^T x gamma^T - kappa F |gamma| W
+    V_dot = G x (sigma_hat'^T W gamma)^T - kappa G |gamma| V
+
+(``plain`` drops the second W term and kappa: the thesis's backprop laws 4.35-4.36). F = f I and
+G = g I. The laws are integrated by forward Euler over each control period (docs/controllers.md).
+All arrays are flat row-major float64; V[i, j] is v[i * L + j], W[k, c] is w[k * n_out + c].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["forward", "update"]
+
+
+@njit(cache=True, error_model="numpy")
+def forward(
+    v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
+    z: np.ndarray, sig: np.ndarray, y: np.ndarray,
+) -> None:  # fmt: skip
+    """z = V^T x (L), sig = sigma_hat (L + 1), y = W^T sig (n_out)."""
+    sig[0] = 1.0
+    for j in range(L):
+        s = 0.0
+        for i in range(n_in):
+            s += v[i * L + j] * xin[i]
+        z[j] = s
+        sig[j + 1] = 1.0 / (1.0 + math.exp(-s))
+    for c in range(n_out):
+        s = 0.0
+        for k in range(L + 1):
+            s += w[k * n_out + c] * sig[k]
+        y[c] = s
+
+
+@njit(cache=True, error_model="numpy")
+def update(
+    v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
+    z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: float, g: float, kappa: float,
+    plain: bool, dt: float, tmp: np.ndarray,
+) -> None:  # fmt: skip
+    """One forward-Euler step of the tuning laws; ``z``, ``sig`` from :func:`forward` at (v, w).
+
+    tmp: scratch of at least L floats (receives sigma_hat'^T W gamma).
+    """
+    gn = 0.0
+    for c in range(n_out):
+        gn += gamma[c] * gamma[c]
+    gn = math.sqrt(gn)
+    # r_j = sigma'_j (W_{j+1} . gamma), computed with the W of this sample
+    for j in range(L):
+        s = 0.0
+        for c in range(n_out):
+            s += w[(j + 1) * n_out + c] * gamma[c]
+        sj = sig[j + 1]
+        tmp[j] = sj * (1.0 - sj) * s
+    decay_w = 0.0 if plain else kappa * f * gn
+    decay_v = 0.0 if plain else kappa * g * gn
+    # W update: F sigma_hat gamma^T - F (sigma_hat' V^T x) gamma^T - kappa F |gamma| W
+    for k in range(L + 1):
+        a = sig[k]
+        if not plain and k > 0:
+            sk = sig[k]
+            a -= sk * (1.0 - sk) * z[k - 1]
+        for c in range(n_out):
+            idx = k * n_out + c
+            w[idx] += dt * (f * a * gamma[c] - decay_w * w[idx])
+    # V update: G x r^T - kappa G |gamma| V
+    for i in range(n_in):
+        xi = xin[i]
+        for j in range(L):
+            idx = i * L + j
+            v[idx] += dt * (g * xi * tmp[j] - decay_v * v[idx])

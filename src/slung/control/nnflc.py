@@ -1,0 +1,285 @@
+"""Neural-network feedback linearization (thesis section 4.2, corrected per physics.md C1/C4).
+
+The outer loop, the command filter and the filtered errors are the FLC's (``control/flc.py``).
+The inner loop's model terms f(x) = M_a (x_ad_dd + Lambda e_dot) + C_a (x_ad_dot + Lambda e)
++ D_a x_a_dot + G_a (eq. 4.22) are not computed from a model: a two-layer network
+(``control/nn.py``) with inputs x = [e, e_dot, x_ad, x_ad_dot, x_ad_dd, 1] (eq. 4.23 plus the
+bias, 21 inputs) learns them online, and
+
+    nu = W^T sigma(V^T x) + K_v gamma (+ K_z (|Z| + Z_B) gamma)        (eq. 4.34 with C4)
+
+is converted like thesis Fig. 4.4: generalized input -> body torques tau_B = W^-T nu_eta and
+thrust u = nu_z / (c_phi c_theta) -> rotor thrusts (the engine's mixer and limits).
+
+What it knows of the vehicle: the Euler kinematics W(eta) (geometry, not dynamics); g; and,
+when ``hover_feedforward`` is on, the nominal hover thrust M g added to nu_z (so it can take
+off before it has learned its weight). The outer loop's tilt inversion (eq. 4.19) needs the
+ratio M / u, which near hover is 1 / g whatever the mass: with ``mass_free_outer`` (default)
+it uses that; the small drag compensation k_t v of the outer loop uses the nominal k_t.
+No inertias, rotational drag or gyroscopic terms.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from pydantic import BaseModel, ConfigDict, Field
+
+from slung.control import flc
+from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
+from slung.control.nn import forward, update
+from slung.params import Params
+from slung.plant import layout as ix
+
+__all__ = ["NNFLCController", "NNFLCGains", "NNGains", "inner_dynamics", "nnflc_step"]
+
+N_IN = 21
+N_OUT = 4
+
+# extra parameters after the FLC's
+(N_L, N_F, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = range(flc.NCP_FLC, flc.NCP_FLC + 9)
+NCP_NN = flc.NCP_FLC + 9
+
+# state layout
+S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF, S_UPREV = range(6)
+S_V = 6
+
+
+def state_size(L: int) -> int:
+    """Length of the NN-FLC state: filter and thrust memory, V, W, then per-sample scratch."""
+    return S_V + N_IN * L + (L + 1) * N_OUT + N_IN + (L + 1) + L + L + N_OUT
+
+
+class NNGains(BaseModel):
+    """The network and its tuning laws."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    hidden: int = Field(10, ge=1, le=64, description="hidden sigmoid neurons (thesis: 10)")
+    F: float = Field(10.0, ge=0, description="output-layer learning rate, F = F I")
+    G: float = Field(1.0, ge=0, description="hidden-layer learning rate, G = G I")
+    kappa: float = Field(0.02, ge=0, description="e-modification gain (C4); 0 with plain laws")
+    K_z: float = Field(0.0, ge=0, description="robustifying gain K_z (C4), 0: off")
+    Z_B: float = Field(0.0, ge=0, description="bound Z_B on the ideal weights in the robust term")
+    plain_laws: bool = Field(False, description="thesis backprop laws 4.35-4.36 instead of C4's")
+    learning: bool = Field(True, description="tune the weights online (off: frozen at init)")
+    hover_feedforward: bool = Field(True, description="add the nominal hover thrust M g to nu_z")
+    v_init: float = Field(0.1, ge=0, description="V(0) entries uniform in [-v_init, v_init]")
+    seed: int = Field(0, description="seed of V(0) (W(0) = 0)")
+
+
+class NNFLCGains(FLCGains):
+    """FLC gains (outer loop, filter, Lambda, K_v) plus the network's.
+
+    Unlike the FLC, the outer loop takes the mass from the thrust by default
+    (``mass_free_outer``), so the controller needs no mass at all once it has learned to hover.
+    """
+
+    mass_free_outer: bool = Field(True, description="outer loop mass from the thrust, M = u / g")
+    nn: NNGains = Field(default_factory=NNGains)
+
+
+@njit(cache=True, error_model="numpy")
+def nnflc_step(
+    c: np.ndarray, s: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
+    aux: np.ndarray,
+) -> None:  # fmt: skip
+    """One NN-FLC sample. aux: phi_d, theta_d, |W|, |V|, nn_phi, nn_theta, nn_psi, nn_z,
+    then the filtered phi_d, theta_d with their rates and accelerations."""
+    L = int(c[N_L])
+    iv = S_V
+    iw = iv + N_IN * L
+    ix_in = iw + (L + 1) * N_OUT
+    isig = ix_in + N_IN
+    iz = isig + L + 1
+    itmp = iz + L
+    igam = itmp + L
+    v = s[iv:iw]
+    w = s[iw:ix_in]
+    xin = s[ix_in:isig]
+    sig = s[isig:iz]
+    z = s[iz:itmp]
+    tmp = s[itmp:igam]
+    gam = s[igam : igam + N_OUT]
+
+    sign = c[F_SIGN]
+    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], 0.0)
+    if s[S_INIT] == 0.0:
+        s[S_INIT] = 1.0
+        s[S_PHIF] = phi_d
+        s[S_THF] = theta_d
+    pf, dpf, ddpf = flc.command_filter(c, s, S_PHIF, phi_d)
+    tf, dtf, ddtf = flc.command_filter(c, s, S_THF, theta_d)
+
+    phi = x[ix.PHI]
+    theta = x[ix.THETA]
+    sph = math.sin(phi)
+    cph = math.cos(phi)
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    tth = sth / cth
+    wp = x[ix.P]
+    wq = x[ix.Q]
+    wr = x[ix.R]
+    rates0 = wp + wq * sph * tth + wr * cph * tth  # eqs 3.12-3.14
+    rates1 = wq * cph - wr * sph
+    rates2 = (wq * sph + wr * cph) / cth
+    epsi = ref[3] - x[ix.PSI]
+    epsi = (epsi + math.pi) % (2.0 * math.pi) - math.pi
+    # network input (eq. 4.23): e, e_dot, x_ad, x_ad_dot, x_ad_dd, 1  with e = x_ad - x_a (C1)
+    xin[0] = sign * (pf - phi)
+    xin[1] = sign * (tf - theta)
+    xin[2] = sign * epsi
+    xin[3] = sign * (ref[2] - x[ix.Z])
+    xin[4] = sign * (dpf - rates0)
+    xin[5] = sign * (dtf - rates1)
+    xin[6] = sign * (ref[7] - rates2)
+    xin[7] = sign * (ref[6] - x[ix.VZ])
+    xin[8] = pf
+    xin[9] = tf
+    xin[10] = ref[3]
+    xin[11] = ref[2]
+    xin[12] = dpf
+    xin[13] = dtf
+    xin[14] = ref[7]
+    xin[15] = ref[6]
+    xin[16] = ddpf
+    xin[17] = ddtf
+    xin[18] = ref[11]
+    xin[19] = ref[10]
+    xin[20] = 1.0
+    for ch in range(N_OUT):
+        gam[ch] = xin[4 + ch] + c[F_LAM + ch] * xin[ch]  # gamma = e_dot + Lambda e (eq. 4.17)
+    forward(v, w, xin, N_IN, L, N_OUT, z, sig, aux[4:8])
+    robust = 0.0
+    if c[N_KZ] > 0.0:
+        zn = 0.0
+        for k in range(N_IN * L):
+            zn += v[k] * v[k]
+        for k in range((L + 1) * N_OUT):
+            zn += w[k] * w[k]
+        robust = c[N_KZ] * (math.sqrt(zn) + c[N_ZB])
+    nu0 = aux[4] + (c[F_KV] + robust) * gam[0]
+    nu1 = aux[5] + (c[F_KV + 1] + robust) * gam[1]
+    nu2 = aux[6] + (c[F_KV + 2] + robust) * gam[2]
+    nu_z = aux[7] + (c[F_KV + 3] + robust) * gam[3]
+    if c[N_FF] != 0.0:
+        nu_z += c[F_M] * c[F_G]
+    # generalized input -> body torques tau_B = W^-T nu_eta, thrust u = nu_z / (c_phi c_theta)
+    cmd[0] = max(nu_z / (cph * cth), 0.0)
+    cmd[1] = nu0
+    cmd[2] = sph * tth * nu0 + cph * nu1 + sph / cth * nu2
+    cmd[3] = cph * tth * nu0 - sph * nu1 + cph / cth * nu2
+    s[S_UPREV] = cmd[0]
+    if c[N_LEARN] != 0.0:
+        update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_F], c[N_GG], c[N_KAPPA],
+               c[N_PLAIN] != 0.0, c[flc.F_TS], tmp)  # fmt: skip
+    wn = 0.0
+    for k in range((L + 1) * N_OUT):
+        wn += w[k] * w[k]
+    vn = 0.0
+    for k in range(N_IN * L):
+        vn += v[k] * v[k]
+    aux[0] = phi_d
+    aux[1] = theta_d
+    aux[2] = math.sqrt(wn)
+    aux[3] = math.sqrt(vn)
+    aux[8] = pf
+    aux[9] = tf
+    aux[10] = dpf
+    aux[11] = dtf
+    aux[12] = ddpf
+    aux[13] = ddtf
+
+
+class NNFLCController:
+    """NN-FLC on the controller's nominal parameters (it uses only M and, optionally, M g)."""
+
+    kind = 2
+    aux_names = (
+        "phi_d", "theta_d", "W_norm", "V_norm", "nn_phi", "nn_theta", "nn_psi", "nn_z",
+        "phi_f", "theta_f", "dphi_f", "dtheta_f", "ddphi_f", "ddtheta_f",
+    )  # fmt: skip
+
+    def __init__(self, nominal: Params, gains: NNFLCGains | None = None, control_period: float = 1e-3):
+        self.nominal = nominal
+        self.gains = gains or NNFLCGains()
+        self.control_period = control_period
+
+    def parameters(self) -> np.ndarray:
+        nn = self.gains.nn
+        c = np.zeros(NCP_NN)
+        c[: flc.NCP_FLC] = flc_parameters(self.nominal, self.gains, self.control_period)
+        c[N_L], c[N_F], c[N_GG], c[N_KAPPA] = nn.hidden, nn.F, nn.G, nn.kappa
+        c[N_KZ], c[N_ZB] = nn.K_z, nn.Z_B
+        c[N_PLAIN] = 1.0 if nn.plain_laws else 0.0
+        c[N_LEARN] = 1.0 if nn.learning else 0.0
+        c[N_FF] = 1.0 if nn.hover_feedforward else 0.0
+        return c
+
+    def init(self, params: Params) -> np.ndarray:
+        """Explicit state: W(0) = 0, V(0) uniform in [-v_init, v_init] from the seed."""
+        nn = self.gains.nn
+        L = nn.hidden
+        s = np.zeros(state_size(L))
+        rng = np.random.default_rng(nn.seed)
+        s[S_V : S_V + N_IN * L] = rng.uniform(-nn.v_init, nn.v_init, N_IN * L)
+        return s
+
+    def step(
+        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        new = state.copy()
+        cmd = np.zeros(4)
+        nnflc_step(self.parameters(), new, t, x, ref, cmd, np.zeros(16))
+        return new, cmd
+
+
+def inner_dynamics(result, params: Params, Lambda: tuple[float, ...]) -> np.ndarray:
+    """The true inner-loop terms f(x) of eq. 4.22 along a logged NN-FLC run, shape (n, 4).
+
+    f = M_a (x_ad_dd + Lambda e_dot) + C_a (x_ad_dot + Lambda e) + D_a x_a_dot + G_a with the
+    plant's parameters (what an exact model would supply and the network approximates).
+    """
+    phi, theta, psi = result["phi"], result["theta"], result["psi"]
+    w = np.stack([result["p"], result["q"], result["r"]], axis=1)
+    sph, cph, sth, cth = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
+    rates = np.stack(
+        [w[:, 0] + (w[:, 1] * sph + w[:, 2] * cph) * sth / cth, w[:, 1] * cph - w[:, 2] * sph,
+         (w[:, 1] * sph + w[:, 2] * cph) / cth], axis=1)  # fmt: skip
+    eta_d = np.stack([result["phi_f"], result["theta_f"], result["psi_ref"]], axis=1)
+    deta_d = np.stack([result["dphi_f"], result["dtheta_f"], result["dpsi_ref"]], axis=1)
+    ddeta_d = np.stack([result["ddphi_f"], result["ddtheta_f"], result["ddpsi_ref"]], axis=1)
+    eta = np.stack([phi, theta, psi], axis=1)
+    e = eta_d - eta
+    e[:, 2] = (e[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    de = deta_d - rates
+    lam = np.asarray(Lambda[:3])
+    vr = deta_d + lam * e
+    ar = ddeta_d + lam * de
+    W = np.zeros((len(phi), 3, 3))
+    W[:, 0, 0] = 1.0
+    W[:, 0, 2] = -sth
+    W[:, 1, 1] = cph
+    W[:, 1, 2] = sph * cth
+    W[:, 2, 1] = -sph
+    W[:, 2, 2] = cph * cth
+    dphi, dth = rates[:, 0], rates[:, 1]
+    Wd = np.zeros_like(W)
+    Wd[:, 0, 2] = -cth * dth
+    Wd[:, 1, 1] = -sph * dphi
+    Wd[:, 1, 2] = cph * cth * dphi - sph * sth * dth
+    Wd[:, 2, 1] = -cph * dphi
+    Wd[:, 2, 2] = -sph * cth * dphi - cph * sth * dth
+    inertia = np.array([params.Ixx, params.Iyy, params.Izz])
+    Wv = np.einsum("nij,nj->ni", W, vr)
+    body = inertia * (np.einsum("nij,nj->ni", W, ar) + np.einsum("nij,nj->ni", Wd, vr))
+    body -= np.cross(inertia * w, Wv)
+    body += params.k_r * w  # D_a x_a_dot = k_r W^T w, so W^-T of it is k_r w
+    f_eta = np.einsum("nji,nj->ni", W, body)  # W^T (...)
+    M = params.total_mass
+    ez_dot = result["vz_ref"] - result["vz"]
+    f_z = M * (result["az_ref"] + Lambda[3] * ez_dot) + params.k_t * result["vz"] + M * params.g
+    return np.column_stack([f_eta, f_z])
