@@ -25,6 +25,25 @@ def _best(fn, repeats: int = REPEATS) -> float:
     return best
 
 
+def marginal_us_per_step(slung, sc) -> tuple[float, float]:
+    """(end-to-end us/step of ``simulate``, marginal us/step): the marginal cost is the
+    difference between a run and one twice as long, so the fixed cost of building the
+    result (xarray, metrics) cancels."""
+    from slung.scenario import Scenario
+
+    def timed(duration: float) -> float:
+        data = sc.model_dump()
+        data["duration"] = duration
+        s2 = Scenario.from_dict(data)
+        slung.simulate(s2)
+        return _best(lambda: slung.simulate(s2))
+
+    t1 = timed(sc.duration)
+    t2 = timed(2 * sc.duration)
+    steps = round(sc.duration / sc.dt)
+    return t1 / steps * 1e6, (t2 - t1) / steps * 1e6
+
+
 def first_call_compile_seconds() -> float:
     """Compile time of the whole loop in a fresh process with the numba cache disabled."""
     code = (
@@ -72,25 +91,28 @@ def main() -> None:
     data = load("hover").model_dump()
     data.update(duration=60.0, log_period=0.01)
     data["initial"].update(position=(0.5, -0.5, 5.0), load_angles=(0.15, -0.1))
-    sc = Scenario.from_dict(data)
-    slung.simulate(sc)
-    t_loop = _best(lambda: slung.simulate(sc))
-    loop_us = t_loop / 60_000 * 1e6
+    hover = Scenario.from_dict(data)
 
-    flc = load("square-flc-load")
-    slung.simulate(flc)
-    t_flc = _best(lambda: slung.simulate(flc))
-    flc_us = t_flc / round(flc.duration / flc.dt) * 1e6
+    data = load("square-flc-load").model_dump()
+    data["duration"] = 60.0
+    flc = Scenario.from_dict(data)
 
-    print("slung engine benchmark (dt = 1 ms, thesis vehicle with the 1 kg load)")
-    print(
-        f"  plant RK4 step (open loop, I_r on)  : {plant_us:7.3f} us/step  "
-        f"({1e-3 / (plant_us * 1e-6):,.0f}x real time)"
-    )
-    print(f"  whole loop, hover controller, 60 s  : {loop_us:7.3f} us/step  ({t_loop * 1e3:.1f} ms wall, "
-          f"{t_loop / 60:.2e} s wall per simulated s, {60 / t_loop:,.0f}x real time)")  # fmt: skip
-    print(f"  whole loop, FLC, square-flc-load    : {flc_us:7.3f} us/step  ({t_flc * 1e3:.1f} ms wall for "
-          f"{flc.duration:.0f} s, {t_flc / flc.duration:.2e} s wall per simulated s)")  # fmt: skip
+    data = load("square-nnflc").model_dump()
+    data.update(duration=60.0)
+    data["params"]["load_attached"] = True
+    data["initial"] = {"position": (0.0, 0.0, 3.0)}
+    data["trajectory"]["start_altitude"] = 3.0
+    nn = Scenario.from_dict(data)
+
+    print("slung engine benchmark (dt = 1 ms, thesis vehicle with the 1 kg load, 60 s flights)")
+    print(f"  plant RK4 step (open loop, I_r on)  : {plant_us:7.3f} us/step  "
+          f"({1e-3 / (plant_us * 1e-6):,.0f}x real time)")  # fmt: skip
+    print("  whole loop (end-to-end simulate() / marginal per step):")
+    for label, sc in (("hover controller", hover), ("FLC, square with load", flc),
+                      ("NN-FLC 21-10-4, square, load", nn)):  # fmt: skip
+        total, marginal = marginal_us_per_step(slung, sc)
+        print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step  "
+              f"({total * 60:.1f} ms for 60 s, {total * 1e-3:.2e} s wall per simulated s)")  # fmt: skip
     print(f"  first-call compile (cold cache)     : {first_call_compile_seconds():7.2f} s")
     print(f"  second process start-up, warm cache : {warm_start_seconds():7.2f} s (import + 1 s hover)")
 

@@ -26,8 +26,18 @@ SCRIPT = textwrap.dedent(
     us = rng.uniform(0.0, 30.0, (20, 4))
     p = slung.plant.params_array(slung.Params(I_r=3.36e-3))
     d = np.array([slung.plant.dynamics(0.0, x, u, p) for x, u in zip(xs, us)])
+    runs = {}
+    for kind in ("flc", "nnflc"):
+        data = load("square-flc-load").model_dump()
+        data.update(duration=0.3, log_period=0.001)
+        data["controller"] = {"kind": kind}
+        if kind == "nnflc":
+            data["controller"]["gains"] = {"nn": {"hover_feedforward": False}}
+        data["initial"] = {"position": (0.2, 0.1, 3.0), "load_angles": (0.1, 0.0)}
+        rr = slung.simulate(Scenario.from_dict(data))
+        runs[kind] = np.stack([rr[n] for n in ("x", "y", "z", "phi", "phiL", "u", "tau_p")])
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
-             status=int(r.status))
+             status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"])
     """
 )
 
@@ -42,7 +52,7 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d"):
+    for key in ("x", "T", "d", "flc", "nnflc"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics

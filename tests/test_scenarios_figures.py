@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import slung
-from slung.plots import FIGURES, save_figures
+from slung.plots import COMPARE_FIGURES, FIGURES, save_comparisons, save_figures
 from slung.scenario import bundled, describe_bundled, load
 
 
@@ -14,10 +14,15 @@ def test_bundled_scenario_runs(name):
     sc = load(name)
     assert sc.description
     r = slung.simulate(sc)
-    assert r.status.ok, (name, r.message)
-    assert r.time[-1] == pytest.approx(sc.duration)
+    if sc.report.expect_failure:
+        assert not r.status.ok, name
+    else:
+        assert r.status.ok, (name, r.message)
+        assert r.time[-1] == pytest.approx(sc.duration)
     for group in sc.report.thesis_figures:
-        assert group in FIGURES
+        assert group in FIGURES or group in COMPARE_FIGURES
+    for other in sc.report.compare:
+        assert other in bundled()
 
 
 def test_thesis_reproduction_covers_the_chapter_5_figures():
@@ -27,18 +32,20 @@ def test_thesis_reproduction_covers_the_chapter_5_figures():
         if sc.report.thesis:
             for nums in sc.report.thesis_figures.values():
                 numbers.update(nums)
-    wanted = {f"5.{i}" for i in (*range(1, 17), *range(41, 64))}
+    wanted = {f"5.{i}" for i in (*range(1, 17), *range(25, 41), *range(41, 64), 85, 86, 94, 95)}
     assert wanted <= numbers
 
 
 def test_every_figure_function_writes_a_file(tmp_path):
     r = slung.simulate("square-flc-load")
-    paths = save_figures(r, tmp_path)
-    assert {p.stem for p in paths} == set(FIGURES)
+    nn = slung.simulate("eight-nnflc")
+    paths = save_figures(r, tmp_path / "load") + save_figures(nn, tmp_path / "nn")
+    paths += save_comparisons({"FLC": r, "NN-FLC": nn}, tmp_path / "cmp")
+    assert {p.stem for p in paths} == set(FIGURES) | set(COMPARE_FIGURES)
     for p in paths:
         assert p.stat().st_size > 10_000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert not list(tmp_path.glob("*.part"))
+    assert not list(tmp_path.glob("**/*.part"))
 
 
 def test_no_load_figures_without_a_load(tmp_path):

@@ -180,6 +180,9 @@ class ReportSpec(BaseModel):
         default_factory=dict, description="figure group -> thesis figure numbers it reproduces"
     )
     label: str = Field("", description="legend label in comparisons (default: the name)")
+    expect_failure: bool = Field(
+        False, description="the scenario demonstrates a failure (its run is not expected to be ok)"
+    )
     compare: list[str] = Field(default_factory=list, description="bundled scenarios to overlay on this one")
 
 

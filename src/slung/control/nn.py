@@ -49,10 +49,11 @@ def update(
     v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
     z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: float, g: float, kappa: float,
     plain: bool, dt: float, tmp: np.ndarray,
-) -> None:  # fmt: skip
+) -> tuple[float, float]:  # fmt: skip
     """One forward-Euler step of the tuning laws; ``z``, ``sig`` from :func:`forward` at (v, w).
 
-    tmp: scratch of at least L floats (receives sigma_hat'^T W gamma).
+    tmp: scratch of at least L floats (receives sigma_hat'^T W gamma). Returns the squared
+    Frobenius norms of the new W and V (computed on the way).
     """
     gn = 0.0
     for c in range(n_out):
@@ -68,6 +69,7 @@ def update(
     decay_w = 0.0 if plain else kappa * f * gn
     decay_v = 0.0 if plain else kappa * g * gn
     # W update: F sigma_hat gamma^T - F (sigma_hat' V^T x) gamma^T - kappa F |gamma| W
+    wn = 0.0
     for k in range(L + 1):
         a = sig[k]
         if not plain and k > 0:
@@ -75,10 +77,16 @@ def update(
             a -= sk * (1.0 - sk) * z[k - 1]
         for c in range(n_out):
             idx = k * n_out + c
-            w[idx] += dt * (f * a * gamma[c] - decay_w * w[idx])
+            wk = w[idx] + dt * (f * a * gamma[c] - decay_w * w[idx])
+            w[idx] = wk
+            wn += wk * wk
     # V update: G x r^T - kappa G |gamma| V
+    vn = 0.0
     for i in range(n_in):
-        xi = xin[i]
+        gxi = g * xin[i]
         for j in range(L):
             idx = i * L + j
-            v[idx] += dt * (g * xi * tmp[j] - decay_v * v[idx])
+            vk = v[idx] + dt * (gxi * tmp[j] - decay_v * v[idx])
+            v[idx] = vk
+            vn += vk * vk
+    return wn, vn

@@ -174,14 +174,15 @@ def nnflc_step(
     cmd[3] = cph * tth * nu0 - sph * nu1 + cph / cth * nu2
     s[S_UPREV] = cmd[0]
     if c[N_LEARN] != 0.0:
-        update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_F], c[N_GG], c[N_KAPPA],
-               c[N_PLAIN] != 0.0, c[flc.F_TS], tmp)  # fmt: skip
-    wn = 0.0
-    for k in range((L + 1) * N_OUT):
-        wn += w[k] * w[k]
-    vn = 0.0
-    for k in range(N_IN * L):
-        vn += v[k] * v[k]
+        wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_F], c[N_GG], c[N_KAPPA],
+                        c[N_PLAIN] != 0.0, c[flc.F_TS], tmp)  # fmt: skip
+    else:
+        wn = 0.0
+        for k in range((L + 1) * N_OUT):
+            wn += w[k] * w[k]
+        vn = 0.0
+        for k in range(N_IN * L):
+            vn += v[k] * v[k]
     aux[0] = phi_d
     aux[1] = theta_d
     aux[2] = math.sqrt(wn)
