@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
+from slung.control.antiswing import shape_reference
 from slung.control.base import controller_step
 from slung.plant import layout as ix
 from slung.plant.coupled import deriv_h, load_force_into
@@ -35,7 +36,7 @@ LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "grou
 ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = range(5)
 ES = ("k", "n_logged", "on_ground", "status", "done")
 NES = 5
-NSCRATCH = 145  # run_loop's scratch floats
+NSCRATCH = 157  # run_loop's scratch floats
 
 _COMPLETED = int(SimStatus.COMPLETED)
 _LANDED = int(SimStatus.LANDED)
@@ -99,16 +100,19 @@ def run_loop(
     x: np.ndarray, p: np.ndarray, kind: int, c: np.ndarray, cstate: np.ndarray,
     ref_table: np.ndarray, dt: float, n_steps: int, ctrl_every: int, log_every: int,
     fail_time: np.ndarray, lim: np.ndarray, es: np.ndarray, cmd: np.ndarray, aux: np.ndarray,
+    shaper: np.ndarray, shaper_state: np.ndarray, cor: np.ndarray,
     k_stop: int, k_end: int, scratch: np.ndarray,
     t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
-    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray,
+    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray, cor_log: np.ndarray,
 ) -> None:  # fmt: skip
     """Advance the closed loop from step es[ES_K] to k_end (at most), the end, or a terminal event.
 
     x is updated in place. For kind >= 0 the built-in controller is sampled every ctrl_every
     steps; for kind < 0 the loop returns at the next control sample with es[ES_K] there, so
-    that the caller can set cmd (and call again). Logging every log_every steps records the
-    state at t_k and the inputs held over [t_k, t_k+1).
+    that the caller can set cmd (and call again; it shapes the reference itself then).
+    Before a built-in controller's sample the reference passes through the anti-swing shaper
+    (``shaper``, ``shaper_state``; corrections in ``cor``). Logging every log_every steps
+    records the state at t_k and the inputs held over [t_k, t_k+1).
     """
     # views into the caller's scratch, taken once (views inside the step loop cost ~0.1 us each)
     xn = scratch[0:16]
@@ -124,6 +128,7 @@ def run_loop(
     failed = scratch[132:136]
     fl = scratch[136:139]
     w = scratch[139:145]
+    ref_c = scratch[145:157]
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
@@ -132,14 +137,17 @@ def run_loop(
             if kind < 0 and k != k_stop:
                 break  # hand back to Python for an external controller sample
             if kind >= 0:
-                controller_step(kind, c, cstate, t, x, ref, cmd, aux)
+                for i in range(12):
+                    ref_c[i] = ref[i]
+                shape_reference(shaper, shaper_state, x, ref_c, cor)
+                controller_step(kind, c, cstate, t, x, ref_c, cmd, aux)
         for i in range(4):
             failed[i] = 1.0 if t >= fail_time[i] else 0.0
         unmix_into(p, cmd, failed, thrusts)  # thrust limits and failed rotors
         mix_into(p, thrusts, u)
         if k % log_every == 0:
-            _log(int(es[ES_NLOG]), t, x, u, thrusts, ref, aux, p, fl, xd, w,
-                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log)  # fmt: skip
+            _log(int(es[ES_NLOG]), t, x, u, thrusts, ref, aux, cor, p, fl, xd, w,
+                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log)  # fmt: skip
             es[ES_NLOG] += 1.0
         h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
         rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
@@ -170,8 +178,8 @@ def run_loop(
             es[ES_DONE] = 1.0
             # final sample: the state where the run ended, inputs as last held
             evaluate_into(ref_table, k * dt, ref)
-            _log(int(es[ES_NLOG]), k * dt, x, u, thrusts, ref, aux, p, fl, xd, w,
-                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log)  # fmt: skip
+            _log(int(es[ES_NLOG]), k * dt, x, u, thrusts, ref, aux, cor, p, fl, xd, w,
+                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log)  # fmt: skip
             es[ES_NLOG] += 1.0
     es[ES_K] = float(k)
 
@@ -179,9 +187,9 @@ def run_loop(
 @njit(cache=True, error_model="numpy")
 def _log(
     j: int, t: float, x: np.ndarray, u: np.ndarray, thrusts: np.ndarray, ref: np.ndarray,
-    aux: np.ndarray, p: np.ndarray, fl: np.ndarray, xd: np.ndarray, w: np.ndarray,
-    t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
-    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray,
+    aux: np.ndarray, cor: np.ndarray, p: np.ndarray, fl: np.ndarray, xd: np.ndarray,
+    w: np.ndarray, t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
+    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray, cor_log: np.ndarray,
 ) -> None:  # fmt: skip
     if j >= t_log.shape[0]:
         return
@@ -193,6 +201,8 @@ def _log(
         T_log[j, i] = thrusts[i]
     for i in range(aux.shape[0]):
         aux_log[j, i] = aux[i]
+    cor_log[j, 0] = cor[0]
+    cor_log[j, 1] = cor[1]
     for i in range(12):
         ref_log[j, i] = ref[i]
     load_force_into(x, u, p, xd, w, fl)

@@ -19,10 +19,13 @@ if TYPE_CHECKING:
     from slung.result import Result
 
 __all__ = [
+    "ANALYSIS_FIGURES",
     "COMPARE_FIGURES",
     "FIGURES",
     "attitude",
     "compare_3d",
+    "compare_load_angles",
+    "compare_load_force",
     "compare_position",
     "compare_xy",
     "load_angles",
@@ -30,8 +33,10 @@ __all__ = [
     "nn_weights",
     "position",
     "rotor_thrusts",
+    "save_analysis",
     "save_comparisons",
     "save_figures",
+    "stability_chart",
     "tracking_3d",
     "tracking_xy",
 ]
@@ -244,6 +249,65 @@ def compare_3d(results: dict[str, Result]) -> Figure:
     return fig
 
 
+def compare_load_angles(results: dict[str, Result]) -> Figure:
+    """Load swing angles of several runs (thesis Figs 5.89-5.90, 5.93)."""
+    fig, axes = _figure(2, 2.6)
+    for ax, name, label in zip(axes, ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
+        for k, (run, r) in enumerate(results.items()):
+            ax.plot(r.time, np.degrees(r[name]), label=run, color=f"C{k}", linewidth=1.0)
+        ax.set_ylabel(f"{label} [deg]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("load swing: " + " vs ".join(results), fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def compare_load_force(results: dict[str, Result]) -> Figure:
+    """Horizontal load force on the vehicle of several runs (thesis Figs 5.87-5.88)."""
+    fig, axes = _figure(2, 2.6)
+    for ax, name in zip(axes, ("Fx", "Fy"), strict=True):
+        for k, (run, r) in enumerate(results.items()):
+            ax.plot(r.time, r[name], label=run, color=f"C{k}", linewidth=1.0)
+        ax.set_ylabel(f"{name} [N]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("load force: " + " vs ".join(results), fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def stability_chart(scenario: Any, n: int = 21) -> Figure:
+    """Decay rate of the linearized closed loop over (k, tau / T_L), with and without the
+    velocity correction; thesis preset and the product default marked (slung.analysis (b))."""
+    from slung.analysis import stability_map
+    from slung.control.antiswing import PRESETS
+
+    params = scenario.nominal_params
+    gains = scenario.controller.gains
+    ks = np.linspace(0.0, 0.6, n)
+    taus = np.linspace(0.0, 0.6, n)
+    fig, axes = _figure(2, 3.6)
+    for ax, vel in zip(axes, (False, True), strict=True):
+        rates = stability_map(ks, taus, vel, params, gains)
+        levels = np.linspace(-1.0, 0.4, 15)
+        cs = ax.contourf(taus, ks, np.clip(rates, -1.0, 0.4), levels=levels, cmap="RdYlGn_r")
+        ax.contour(taus, ks, rates, levels=[0.0], colors="k", linewidths=1.5)
+        fig.colorbar(cs, ax=ax, label="Re s_max [1/s]")
+        for name, pre in PRESETS.items():
+            if pre["velocity"] == vel:
+                ax.plot(pre["tau"], pre["k"], marker="*", markersize=14, color="k", linestyle="")
+                ax.annotate(name, (pre["tau"], pre["k"]), textcoords="offset points", xytext=(6, 6))
+        ax.set_ylabel("k")
+        ax.set_title("with velocity correction" if vel else "position correction only", fontsize=10)
+    axes[-1].set_xlabel("τ / T_L")
+    fig.suptitle("anti-swing stability (black line: Re s = 0; green: faster decay)", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
 def _states(result: Result) -> np.ndarray:
     from slung.plant import STATE_NAMES
 
@@ -266,8 +330,13 @@ COMPARE_FIGURES: dict[str, Callable[[dict[str, Result]], Figure]] = {
     "compare_position": compare_position,
     "compare_xy": compare_xy,
     "compare_3d": compare_3d,
+    "compare_load_angles": compare_load_angles,
+    "compare_load_force": compare_load_force,
 }
 """Figure groups comparing several runs (label -> result), by name."""
+
+ANALYSIS_FIGURES: dict[str, Callable[[Any], Figure]] = {"stability_chart": stability_chart}
+"""Figure groups computed from a scenario's linear model rather than a run."""
 
 LOAD_FIGURES = ("load_angles", "load_force")
 
@@ -292,6 +361,13 @@ def save_comparisons(
     out.mkdir(parents=True, exist_ok=True)
     names = list(groups) if groups is not None else list(COMPARE_FIGURES)
     return [_save(COMPARE_FIGURES[name](results), out / f"{name}.png") for name in names]
+
+
+def save_analysis(scenario: Any, out: str | Path, groups: Iterable[str]) -> list[Path]:
+    """Write each analysis group of a scenario as ``out/<group>.png``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return [_save(ANALYSIS_FIGURES[name](scenario), out / f"{name}.png") for name in groups]
 
 
 def _save(fig: Figure, path: Path) -> Path:

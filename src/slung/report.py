@@ -14,7 +14,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 from slung.metrics import format_metrics
-from slung.plots import COMPARE_FIGURES, FIGURES, save_comparisons, save_figures
+from slung.plots import (
+    ANALYSIS_FIGURES,
+    COMPARE_FIGURES,
+    FIGURES,
+    save_analysis,
+    save_comparisons,
+    save_figures,
+)
 from slung.result import Result
 from slung.scenario import Scenario, bundled, load
 
@@ -119,6 +126,9 @@ def reproduce(
         if sc.report.compare:
             runs = {_label(sc): result, **{_label(scenarios[o]): results[o] for o in sc.report.compare}}
             figures += save_comparisons(runs, out / name, _compare_groups(sc))
+        analysis = [g for g in sc.report.thesis_figures if g in ANALYSIS_FIGURES]
+        if analysis:
+            figures += save_analysis(sc, out / name, analysis)
         summary[name] = {"status": result.status.name, **result.metrics()}
         sections.append(_section(sc, result, figures))
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))

@@ -27,7 +27,7 @@ UNITS = {
     "phi_d": "rad", "theta_d": "rad", "W_norm": "1", "V_norm": "1",
     "nn_phi": "N m", "nn_theta": "N m", "nn_psi": "N m", "nn_z": "N",
     "phi_f": "rad", "theta_f": "rad", "dphi_f": "rad/s", "dtheta_f": "rad/s",
-    "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2",
+    "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2", "x_cor": "m", "y_cor": "m",
 }  # fmt: skip
 
 

@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from slung.control.antiswing import AntiSwingSpec
 from slung.control.flc import FLCGains
 from slung.control.hover import HoverGains
 from slung.control.nnflc import NNFLCGains
@@ -228,6 +229,7 @@ class Scenario(BaseModel):
     trajectory: TrajectorySpec = Field(default_factory=HoldSpec)
     events: Events = Field(default_factory=Events)
     limits: Limits = Field(default_factory=Limits)
+    antiswing: AntiSwingSpec = Field(default_factory=AntiSwingSpec)
     report: ReportSpec = Field(default_factory=ReportSpec)
 
     @model_validator(mode="after")
@@ -236,6 +238,8 @@ class Scenario(BaseModel):
             ratio = getattr(self, name) / self.dt
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
+        if self.antiswing.enabled and not self.params.load_attached:
+            raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
         if self.initial.position[2] < 0.0:
             raise ValueError("initial.position: the vehicle cannot start below the ground (z < 0)")
         try:
@@ -243,9 +247,10 @@ class Scenario(BaseModel):
         except ParamsError as exc:
             raise ValueError(f"controller.nominal: {exc}") from None
         if self.report.thesis_figures:
-            from slung.plots import COMPARE_FIGURES, FIGURES
+            from slung.plots import ANALYSIS_FIGURES, COMPARE_FIGURES, FIGURES
 
-            unknown = sorted(set(self.report.thesis_figures) - set(FIGURES) - set(COMPARE_FIGURES))
+            known = set(FIGURES) | set(COMPARE_FIGURES) | set(ANALYSIS_FIGURES)
+            unknown = sorted(set(self.report.thesis_figures) - known)
             if unknown:
                 raise ValueError(f"report.thesis_figures: unknown figure group(s) {unknown}")
         return self

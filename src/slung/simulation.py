@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from slung.control.antiswing import AntiSwing, shape_reference
 from slung.control.base import EXTERNAL, NAUX, Controller
 from slung.control.flc import FLCController
 from slung.control.hover import HoverController
@@ -128,15 +129,20 @@ def simulate(
     scratch = np.zeros(NSCRATCH)
     logs = (
         np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
-        np.zeros((n_log, 3)), np.zeros((n_log, 12)), np.zeros((n_log, NAUX)),
+        np.zeros((n_log, 3)), np.zeros((n_log, 12)), np.zeros((n_log, NAUX)), np.zeros((n_log, 2)),
     )  # fmt: skip
+    shaper = AntiSwing(sc.antiswing, sc.nominal_params, sc.control_period)
+    shaper_par = shaper.parameters()
+    shaper_state = shaper.init()
+    cor = np.zeros(4)
     table = np.ascontiguousarray(ref.table, dtype=float)
     args = (p, kind, c, cstate, table, dt, n_steps, ctrl_every, log_every, fail_time, lim, es)
+    shaping = (shaper_par, shaper_state, cor)
 
     if kind >= 0:
         chunk = n_steps if progress is None else max(1, n_steps // 50)
         while es[ES_DONE] == 0.0:
-            run_loop(x, *args, cmd, aux, -1, int(es[ES_K]) + chunk, scratch, *logs)
+            run_loop(x, *args, cmd, aux, *shaping, -1, int(es[ES_K]) + chunk, scratch, *logs)
             if progress is not None:
                 progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
     else:
@@ -147,9 +153,10 @@ def simulate(
             k = int(es[ES_K])
             t = k * dt
             evaluate_into(table, t, ref_now)
+            shape_reference(shaper_par, shaper_state, x, ref_now, cor)
             cstate, new_cmd = ctrl.step(cstate, t, x.copy(), ref_now.copy())
             cmd[:] = np.asarray(new_cmd, dtype=float)
-            run_loop(x, *args, cmd, aux, k, n_steps, scratch, *logs)
+            run_loop(x, *args, cmd, aux, *shaping, k, n_steps, scratch, *logs)
             if progress is not None:
                 progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
     n = int(es[ES_NLOG])
@@ -165,7 +172,7 @@ def _to_result(
     aux_names: tuple[str, ...],
     dwells: tuple[tuple[float, float], ...],
 ) -> Result:
-    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log = (a[:n] for a in logs)
+    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log = (a[:n] for a in logs)
     data: dict[str, np.ndarray] = {}
     for i, name in enumerate(ix.STATE_NAMES):
         data[name] = x_log[:, i]
@@ -183,6 +190,9 @@ def _to_result(
         data[name] = ref_log[:, i]
     for i, name in enumerate(aux_names):
         data[name] = aux_log[:, i]
+    if sc.antiswing.enabled:
+        data["x_cor"] = cor_log[:, 0]
+        data["y_cor"] = cor_log[:, 1]
     ds = xr.Dataset(
         {k: ("time", v, {"units": UNITS.get(k, "")}) for k, v in data.items()},
         coords={"time": ("time", t_log, {"units": "s"})},

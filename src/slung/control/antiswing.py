@@ -1,0 +1,142 @@
+"""Time-delayed-feedback anti-swing (thesis section 4.3, eqs 4.42-4.43, resolved per physics.md C5).
+
+The delayed inertial load angles shift the position reference the position controller receives:
+
+    x_cor(t) = k_x L phiL(t - tau_x),        y_cor(t) = k_y L thetaL(t - tau_y)
+    vx_cor(t) = k_x L dphiL(t - tau_x),      vy_cor(t) = k_y L dthetaL(t - tau_y)   (optional)
+
+with a dimensionless gain k and the delay tau a fraction of T_L = 2 pi sqrt(L/g) (C5: the
+thesis's "K = 0.4 L" read literally has the dimension m^2). The correction is positive: the
+reference moves toward where the load was tau ago. Zero for t < tau. It composes with any
+controller (thesis Figs 4.5, 4.6) because it only shapes the reference; the result keeps the
+nominal reference in ``x_ref, y_ref`` and the corrections in ``x_cor, y_cor``.
+
+The delay line is a ring buffer of the load angles and rates sampled at the control period
+(the delay is rounded to whole control periods), held in the shaper's explicit state.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from slung.params import Params
+from slung.plant import layout as ix
+
+__all__ = ["PRESETS", "AntiSwing", "AntiSwingSpec", "shape_reference"]
+
+# parameter layout
+A_ON, A_KX, A_KY, A_NDX, A_NDY, A_VEL, A_NBUF = range(7)
+NAP = 7
+# state layout: samples written so far, then the buffer (nbuf x 4)
+S_COUNT = 0
+S_BUF = 1
+
+PRESETS = {
+    "thesis": {"k": 0.4, "tau": 0.32, "velocity": False},
+    "default": {"k": 0.2, "tau": 0.1, "velocity": True},
+}
+"""Named (k, tau / T_L, velocity correction) sets; ``default`` is chosen in docs/antiswing.md."""
+
+
+class AntiSwingSpec(BaseModel):
+    """The anti-swing reference shaper of a scenario (``[antiswing]``)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    enabled: bool = Field(False, description="apply the delayed-feedback correction")
+    preset: Literal["default", "thesis"] = Field("default", description="starting values")
+    k: float | None = Field(None, description="gain k_x = k_y, dimensionless (overrides preset)")
+    k_y: float | None = Field(None, description="separate gain for y (default: k)")
+    tau: float | None = Field(None, ge=0, le=5, description="delay as a fraction of T_L")
+    velocity: bool | None = Field(None, description="also correct the velocity reference")
+
+    @model_validator(mode="after")
+    def _check(self) -> AntiSwingSpec:
+        for name in ("k", "k_y"):
+            v = getattr(self, name)
+            if v is not None and not -2.0 <= v <= 2.0:
+                raise ValueError(f"{name} must lie in [-2, 2] (|k| >= 1 never damps, C5)")
+        return self
+
+    def resolved(self) -> tuple[float, float, float, bool]:
+        """(k_x, k_y, tau / T_L, velocity) after applying the preset."""
+        base = PRESETS[self.preset]
+        k = base["k"] if self.k is None else self.k
+        k_y = k if self.k_y is None else self.k_y
+        tau = base["tau"] if self.tau is None else self.tau
+        vel = base["velocity"] if self.velocity is None else self.velocity
+        return float(k), float(k_y), float(tau), bool(vel)
+
+
+class AntiSwing:
+    """Builds the shaper's parameter array and initial state for a control period."""
+
+    def __init__(self, spec: AntiSwingSpec, nominal: Params, control_period: float) -> None:
+        self.spec = spec
+        self.nominal = nominal
+        self.control_period = control_period
+
+    @property
+    def delay(self) -> float:
+        """tau [s], rounded to whole control periods."""
+        _, _, tau, _ = self.spec.resolved()
+        return round(tau * self.nominal.T_L / self.control_period) * self.control_period
+
+    def parameters(self) -> np.ndarray:
+        k_x, k_y, tau, vel = self.spec.resolved()
+        nd = round(tau * self.nominal.T_L / self.control_period)
+        a = np.zeros(NAP)
+        a[A_ON] = 1.0 if self.spec.enabled else 0.0
+        a[A_KX] = k_x * self.nominal.L
+        a[A_KY] = k_y * self.nominal.L
+        a[A_NDX] = a[A_NDY] = nd
+        a[A_VEL] = 1.0 if vel else 0.0
+        a[A_NBUF] = nd + 1
+        return a
+
+    def init(self) -> np.ndarray:
+        """Empty delay line (the correction is zero until tau has passed)."""
+        nbuf = int(self.parameters()[A_NBUF]) if self.spec.enabled else 0
+        return np.zeros(S_BUF + 4 * nbuf)
+
+
+@njit(cache=True, error_model="numpy")
+def shape_reference(a: np.ndarray, s: np.ndarray, x: np.ndarray, ref: np.ndarray, cor: np.ndarray) -> None:
+    """Record the load state and add the delayed correction to ``ref`` in place (one sample).
+
+    cor receives (x_cor, y_cor, vx_cor, vy_cor) [m, m/s].
+    """
+    if a[A_ON] == 0.0:
+        return
+    nbuf = int(a[A_NBUF])
+    n = int(s[S_COUNT])
+    slot = S_BUF + 4 * (n % nbuf)
+    s[slot] = x[ix.PHIL]
+    s[slot + 1] = x[ix.THETAL]
+    s[slot + 2] = x[ix.DPHIL]
+    s[slot + 3] = x[ix.DTHETAL]
+    s[S_COUNT] = n + 1.0
+    cor[0] = 0.0
+    cor[1] = 0.0
+    cor[2] = 0.0
+    cor[3] = 0.0
+    ndx = int(a[A_NDX])
+    if n >= ndx:
+        j = S_BUF + 4 * ((n - ndx) % nbuf)
+        cor[0] = a[A_KX] * s[j]  # eq. 4.42, C5
+        if a[A_VEL] != 0.0:
+            cor[2] = a[A_KX] * s[j + 2]
+    ndy = int(a[A_NDY])
+    if n >= ndy:
+        j = S_BUF + 4 * ((n - ndy) % nbuf)
+        cor[1] = a[A_KY] * s[j + 1]  # eq. 4.43, C5
+        if a[A_VEL] != 0.0:
+            cor[3] = a[A_KY] * s[j + 3]
+    ref[0] += cor[0]
+    ref[1] += cor[1]
+    ref[4] += cor[2]
+    ref[5] += cor[3]
