@@ -5,7 +5,14 @@ from __future__ import annotations
 import pytest
 
 import slung
-from slung.plots import COMPARE_FIGURES, FIGURES, save_comparisons, save_figures
+from slung.plots import (
+    ANALYSIS_FIGURES,
+    COMPARE_FIGURES,
+    FIGURES,
+    save_analysis,
+    save_comparisons,
+    save_figures,
+)
 from slung.scenario import bundled, describe_bundled, load
 
 
@@ -20,7 +27,7 @@ def test_bundled_scenario_runs(name):
         assert r.status.ok, (name, r.message)
         assert r.time[-1] == pytest.approx(sc.duration)
     for group in sc.report.thesis_figures:
-        assert group in FIGURES or group in COMPARE_FIGURES
+        assert group in FIGURES or group in COMPARE_FIGURES or group in ANALYSIS_FIGURES
     for other in sc.report.compare:
         assert other in bundled()
 
@@ -32,7 +39,7 @@ def test_thesis_reproduction_covers_the_chapter_5_figures():
         if sc.report.thesis:
             for nums in sc.report.thesis_figures.values():
                 numbers.update(nums)
-    wanted = {f"5.{i}" for i in (*range(1, 17), *range(25, 41), *range(41, 64), 85, 86, 94, 95)}
+    wanted = {f"5.{i}" for i in (*range(1, 17), *range(25, 96))}
     assert wanted <= numbers
 
 
@@ -41,7 +48,8 @@ def test_every_figure_function_writes_a_file(tmp_path):
     nn = slung.simulate("eight-nnflc")
     paths = save_figures(r, tmp_path / "load") + save_figures(nn, tmp_path / "nn")
     paths += save_comparisons({"FLC": r, "NN-FLC": nn}, tmp_path / "cmp")
-    assert {p.stem for p in paths} == set(FIGURES) | set(COMPARE_FIGURES)
+    paths += save_analysis(load("square-flc-antiswing"), tmp_path / "an", ANALYSIS_FIGURES)
+    assert {p.stem for p in paths} == set(FIGURES) | set(COMPARE_FIGURES) | set(ANALYSIS_FIGURES)
     for p in paths:
         assert p.stat().st_size > 10_000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,163 @@
+"""Delayed-feedback anti-swing: swing cut, tracking, sign, linear analysis, drag."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import slung
+from slung import Params, Scenario, ScenarioError, SimStatus
+from slung.analysis import (
+    closed_loop_response,
+    closed_loop_root,
+    decay_rate,
+    pendulum_response,
+    pendulum_root,
+)
+from slung.metrics import swing_angle
+from slung.scenario import load
+
+
+def _square(controller: str = "flc", **antiswing) -> slung.Result:
+    data = load("square-flc-load").model_dump()
+    data["controller"] = {"kind": controller}
+    if antiswing:
+        data["antiswing"] = {"enabled": True, **antiswing}
+    return slung.simulate(Scenario.from_dict(data))
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {
+        "none": _square(),
+        "default": _square(preset="default"),
+        "thesis": _square(preset="thesis"),
+        "flipped": _square(preset="default", k=-0.2),
+    }
+
+
+def _stop_decay(r: slung.Result) -> float:
+    """Mean decay rate of the swing after the stops at the square's corners [1/s]."""
+    t = r.time
+    rates = []
+    for t0, t1 in r.dwells[1:-1]:
+        m = (t >= t0) & (t <= t1)
+        sig = r["phiL"][m] if np.ptp(r["phiL"][m]) > np.ptp(r["thetaL"][m]) else r["thetaL"][m]
+        rates.append(decay_rate(t[m], sig, t0))
+    return float(np.mean(rates))
+
+
+def test_default_cuts_residual_swing_by_70_percent(runs):
+    none = runs["none"].metrics()["residual_swing"]
+    default = runs["default"].metrics()["residual_swing"]
+    assert runs["default"].status is SimStatus.COMPLETED
+    assert default < 0.3 * none
+
+
+def test_thesis_preset_does_not_damp_with_a_real_outer_loop(runs):
+    """C5b: with the outer loop's lag in the loop, k = 0.4, tau = 0.32 T_L swings more."""
+    assert runs["thesis"].metrics()["residual_swing"] > runs["none"].metrics()["residual_swing"]
+
+
+def test_swing_below_one_degree_within_ten_seconds_of_each_stop(runs):
+    r = runs["default"]
+    t = r.time
+    swing = swing_angle(r["phiL"], r["thetaL"])
+    for t0, t1 in r.dwells:
+        hover = (t >= t0) & (t <= t1)
+        above = t[hover][swing[hover] >= math.radians(1.0)]
+        settled = above[-1] if above.size else t0  # last moment above 1 deg in this hover
+        assert settled - t0 < 10.0
+        assert settled < t1  # and it stays below until the vehicle moves on
+
+
+def test_tracking_against_the_nominal_path(runs):
+    r, none = runs["default"], runs["none"]
+    assert r.metrics()["rms_error"] < 0.2
+    assert np.array_equal(r["x_ref"], none["x_ref"])  # x_ref stays the nominal path
+    assert np.max(np.abs(r["x_cor"])) > 0.01
+
+
+def test_correction_is_the_delayed_load_angle():
+    data = load("square-flc-load").model_dump()
+    data.update(duration=30.0, log_period=0.001)
+    data["antiswing"] = {"enabled": True, "preset": "default"}
+    sc = Scenario.from_dict(data)
+    r = slung.simulate(sc)
+    k, _, tau_frac, _ = sc.antiswing.resolved()
+    n = round(tau_frac * sc.params.T_L / sc.control_period)
+    assert np.all(r["x_cor"][:n] == 0.0)  # zero before t < tau
+    expected = k * sc.params.L * r["phiL"][: -n or None]
+    # (the final sample holds the last control sample's correction, so it is left out)
+    assert np.allclose(r["x_cor"][n:-1], expected[:-1], rtol=1e-12, atol=1e-15)
+
+
+def test_flipped_sign_grows_the_swing_as_predicted(runs):
+    assert runs["flipped"].metrics()["residual_swing"] > runs["none"].metrics()["residual_swing"]
+    p = Params()
+    assert closed_loop_root(-0.2, 0.1 * p.T_L, True, p).real > closed_loop_root(0.0, 0.0, False, p).real
+
+
+@pytest.mark.parametrize(("k", "tau_frac"), [(0.4, 0.32), (0.3, 0.325), (0.1, 0.25)])
+def test_pendulum_root_matches_its_simulation(k, tau_frac):
+    p = Params()
+    root = pendulum_root(k, tau_frac * p.T_L, p.L, p.g)
+    t, phi = pendulum_response(k, tau_frac * p.T_L, p.L, p.g, t_end=25.0)
+    assert decay_rate(t, phi, 3.0) == pytest.approx(root.real, rel=0.1)
+
+
+def test_pendulum_root_reproduces_the_design_notes():
+    """physics.md C5: -0.38 at the thesis preset, about -0.70 at the optimum, k = 0.8 unstable."""
+    p = Params()
+    assert pendulum_root(0.4, 0.32 * p.T_L, p.L).real == pytest.approx(-0.38, abs=0.01)
+    assert pendulum_root(0.30, 0.325 * p.T_L, p.L).real == pytest.approx(-0.70, abs=0.01)
+    assert pendulum_root(0.8, 0.32 * p.T_L, p.L).real > 0.0
+    assert pendulum_root(-0.4, 0.32 * p.T_L, p.L).real > 0.0
+
+
+@pytest.mark.parametrize(("k", "tau_frac", "velocity"), [(0.0, 0.0, False), (0.4, 0.32, False),
+                                                         (0.2, 0.32, True)])  # fmt: skip
+def test_closed_loop_root_matches_its_simulation(k, tau_frac, velocity):
+    p = Params()
+    root = closed_loop_root(k, tau_frac * p.T_L, velocity, p)
+    t, z = closed_loop_response(k, tau_frac * p.T_L, velocity, p, t_end=25.0)
+    assert decay_rate(t, z[:, 6], 5.0) == pytest.approx(root.real, rel=0.1)
+
+
+def test_closed_loop_root_predicts_the_measured_change_in_damping(runs):
+    """(b) says the thesis preset damps less and the default more than no anti-swing;
+    the full nonlinear flights agree, and the decay rates match to 10 %."""
+    p = load("square-flc-load").nominal_params
+    base = closed_loop_root(0.0, 0.0, False, p).real
+    thesis = closed_loop_root(0.4, 0.32 * p.T_L, False, p).real
+    default = closed_loop_root(0.2, 0.1 * p.T_L, True, p).real
+    measured = {name: _stop_decay(runs[name]) for name in ("none", "thesis", "default")}
+    assert thesis > base > default
+    assert measured["thesis"] > measured["none"] > measured["default"]
+    assert measured["none"] == pytest.approx(base, rel=0.1)
+    assert measured["thesis"] == pytest.approx(thesis, rel=0.1)
+
+
+def test_nnflc_with_antiswing_also_cuts_the_swing():
+    none = _square("nnflc").metrics()["residual_swing"]
+    on = _square("nnflc", preset="default").metrics()["residual_swing"]
+    assert on < 0.3 * none
+
+
+def test_load_drag_damps_the_swing_faster():
+    on, off = slung.simulate("swing-release-drag-on"), slung.simulate("swing-release-drag-off")
+    t = on.time
+    window = (t > 1.0) & (t < 6.0)
+    assert np.max(swing_angle(on["phiL"], on["thetaL"])[window]) < 0.8 * np.max(
+        swing_angle(off["phiL"], off["thetaL"])[window]
+    )
+    assert on.metrics()["residual_swing"] < off.metrics()["residual_swing"]
+
+
+def test_antiswing_needs_a_load():
+    data = load("square-flc").model_dump()
+    data["antiswing"] = {"enabled": True}
+    with pytest.raises(ScenarioError, match="antiswing: enabled, but no load"):
+        Scenario.from_dict(data)
