@@ -29,8 +29,8 @@ from slung.trajectory.segments import evaluate_into
 __all__ = ["ES", "LIM", "NES", "NSCRATCH", "rk4_step", "run_loop"]
 
 # limits array
-LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND = range(7)
-LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground")
+LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND, LIM_LOAD_VZ = range(8)
+LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground", "load_set_down_vz")
 
 # engine state (persists between calls of run_loop)
 ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = range(5)
@@ -46,6 +46,7 @@ _DIVERGED = int(SimStatus.DIVERGED)
 _ATT = int(SimStatus.ATTITUDE_LIMIT)
 _CABLE = int(SimStatus.CABLE_LIMIT)
 _GROUNDED = int(SimStatus.GROUNDED)
+_SET_DOWN = int(SimStatus.LOAD_SET_DOWN)
 GROUNDED_REF_Z = 0.5
 """A slow touchdown with the reference altitude above this [m] is GROUNDED, not LANDED."""
 
@@ -80,6 +81,32 @@ def _load_z(x: np.ndarray, p: np.ndarray) -> float:
 
 
 @njit(cache=True, error_model="numpy")
+def _load_vz(x: np.ndarray, p: np.ndarray) -> float:
+    """Vertical velocity of the load [m/s]: d/dt of z + (R R_H)_z - L c_a c_b."""
+    phi = x[ix.PHI]
+    theta = x[ix.THETA]
+    sph = math.sin(phi)
+    cph = math.cos(phi)
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    wp = x[ix.P]
+    wq = x[ix.Q]
+    wr = x[ix.R]
+    hx = p[ix.P_HX]
+    hy = p[ix.P_HY]
+    hz = p[ix.P_HZ]
+    # (R (w x R_H))_z with the third row of R = (-s_th, c_th s_ph, c_th c_ph)
+    c0 = wq * hz - wr * hy
+    c1 = wr * hx - wp * hz
+    c2 = wp * hy - wq * hx
+    hook = -sth * c0 + cth * sph * c1 + cth * cph * c2
+    a = x[ix.PHIL]
+    b = x[ix.THETAL]
+    cable = p[ix.P_L] * (math.sin(a) * math.cos(b) * x[ix.DPHIL] + math.cos(a) * math.sin(b) * x[ix.DTHETAL])
+    return x[ix.VZ] + hook + cable
+
+
+@njit(cache=True, error_model="numpy")
 def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
     """Status code of limit violations at state x, or -1 when all is well."""
     for i in range(ix.NX):
@@ -91,7 +118,7 @@ def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
         if abs(x[ix.PHIL]) > lim[LIM_CABLE] or abs(x[ix.THETAL]) > lim[LIM_CABLE]:
             return _CABLE
         if lim[LIM_GROUND] != 0.0 and _load_z(x, p) <= 0.0:
-            return _LOAD_GROUND
+            return _SET_DOWN if -_load_vz(x, p) <= lim[LIM_LOAD_VZ] else _LOAD_GROUND
     return -1
 
 

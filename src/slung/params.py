@@ -74,6 +74,13 @@ class Params(BaseModel):
     b: float = Field(3.0e-5, description="rotor thrust coefficient T = b Omega^2 [N s^2/rad^2] (assumed)")
     d: float = Field(0.011, description="rotor yaw-torque to thrust ratio [m] (assumed)")
     thrust_max: float = Field(15.0, description="maximum thrust of one rotor [N] (assumed)")
+    reversible: tuple[bool, bool, bool, bool] = Field(
+        (False, False, False, False),
+        description="rotors 1..4 whose motors can reverse and push down (assumed: none)",
+    )
+    thrust_reverse_max: float = Field(
+        0.0, description="largest reverse (downward) thrust of a reversible rotor [N] (assumed)"
+    )
     # --- load (thesis Table 3.2) ---
     m_L: float = Field(1.0, description="load mass [kg] (thesis Table 3.2)")
     L: float = Field(2.0, description="cable length, hook to load [m] (thesis Table 3.2)")
@@ -90,10 +97,18 @@ class Params(BaseModel):
     def _check_positive(cls, v: float, info: Any) -> float:
         return _positive(v, info)
 
-    @field_validator("g", "I_r", "k_t", "k_r", "d", "rho", "S_L")
+    @field_validator("g", "I_r", "k_t", "k_r", "d", "rho", "S_L", "thrust_reverse_max")
     @classmethod
     def _check_non_negative(cls, v: float, info: Any) -> float:
         return _non_negative(v, info)
+
+    @model_validator(mode="after")
+    def _check_reversible(self) -> Params:
+        if any(self.reversible) and self.thrust_reverse_max == 0.0:
+            raise ValueError(
+                "thrust_reverse_max: a rotor is declared reversible, so give its reverse thrust (> 0)"
+            )
+        return self
 
     @model_validator(mode="after")
     def _check_hover_feasible(self) -> Params:

@@ -39,6 +39,7 @@ __all__ = [
     "stability_chart",
     "tracking_3d",
     "tracking_xy",
+    "yaw_rate",
 ]
 
 _REF = {"color": "0.35", "linestyle": "--", "linewidth": 1.2}
@@ -174,6 +175,25 @@ def rotor_thrusts(result: Result) -> Figure:
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8, ncol=5)
     _title(fig, result, "rotor thrusts")
+    return fig
+
+
+def yaw_rate(result: Result) -> Figure:
+    """Yaw rate r and psi_dot after a rotor failure, with the spin d u / k_r of C6."""
+    fig, axes = _figure(2, 2.6)
+    t = result.time
+    p = result.params
+    axes[0].plot(t, result["r"], label="r (body)", color="C0")
+    axes[0].plot(t, p.d * result["u"] / p.k_r, label="d u / k_r", **_REF)
+    axes[0].set_ylabel("yaw rate [rad/s]")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].grid(alpha=0.3)
+    if "ftc_mode" in result.dataset:
+        axes[1].plot(t, result["ftc_mode"], color="C3")
+    axes[1].set_ylabel("fault-tolerant mode")
+    axes[1].set_xlabel("time [s]")
+    axes[1].grid(alpha=0.3)
+    _title(fig, result, "yaw rate after the rotor failure")
     return fig
 
 
@@ -323,6 +343,7 @@ FIGURES: dict[str, Callable[[Result], Figure]] = {
     "load_force": load_force,
     "rotor_thrusts": rotor_thrusts,
     "nn_weights": nn_weights,
+    "yaw_rate": yaw_rate,
 }
 """Figure groups of one run, by name."""
 
@@ -350,6 +371,8 @@ def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None =
         names = [n for n in names if n not in LOAD_FIGURES]
     if "W_norm" not in result.dataset:
         names = [n for n in names if n != "nn_weights"]
+    if "ftc_mode" not in result.dataset:
+        names = [n for n in names if n != "yaw_rate"]
     return [_save(FIGURES[name](result), out / f"{name}.png") for name in names]
 
 

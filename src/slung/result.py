@@ -28,6 +28,7 @@ UNITS = {
     "nn_phi": "N m", "nn_theta": "N m", "nn_psi": "N m", "nn_z": "N",
     "phi_f": "rad", "theta_f": "rad", "dphi_f": "rad/s", "dtheta_f": "rad/s",
     "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2", "x_cor": "m", "y_cor": "m",
+    "ftc_mode": "1", "T_partner_demand": "N",
 }  # fmt: skip
 
 

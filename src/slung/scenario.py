@@ -75,7 +75,15 @@ class NNFLCSpec(_ControllerBase):
     gains: NNFLCGains = Field(default_factory=NNFLCGains)
 
 
-ControllerSpec = Annotated[HoverSpec | FLCSpec | NNFLCSpec, Field(discriminator="kind")]
+class FTCSpec(_ControllerBase):
+    """Fault-tolerant control (section 4.4): nominal FLC until detection, then yaw-free."""
+
+    kind: Literal["ftc"] = "ftc"
+    gains: FLCGains = Field(default_factory=FLCGains)
+    detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
+
+
+ControllerSpec = Annotated[HoverSpec | FLCSpec | NNFLCSpec | FTCSpec, Field(discriminator="kind")]
 
 
 class _TrajBase(BaseModel):
@@ -103,6 +111,9 @@ class RouteSpec(_TrajBase):
     leg_durations: list[float] = Field(..., description="duration of each leg [s]")
     dwells: list[float] = Field(..., description="hover after each leg [s]")
     land_duration: float = Field(0.0, ge=0, description="final vertical landing leg [s]; 0: none")
+    land_altitude: float = Field(
+        0.0, ge=0, description="CG height at touchdown [m] (with a load: L + hook drop, to set it down)"
+    )
 
     @model_validator(mode="after")
     def _check_route(self) -> RouteSpec:
@@ -117,7 +128,7 @@ class RouteSpec(_TrajBase):
 
     def build(self, duration: float) -> Reference:
         return route(self.start, self.waypoints, self.leg_durations, self.dwells, self.psi,
-                     self.t_start, self.land_duration)  # fmt: skip
+                     self.t_start, self.land_duration, self.land_altitude)  # fmt: skip
 
 
 class SquareSpec(_TrajBase):
@@ -211,6 +222,9 @@ class Limits(BaseModel):
     land_tilt: float = Field(math.radians(15), gt=0, description="max tilt at touchdown [rad]")
     bound: float = Field(1e6, gt=0, description="any |state| beyond this counts as divergence")
     ground: bool = Field(True, description="ground contact at z = 0 on/off")
+    load_set_down_vz: float = Field(
+        0.5, gt=0, description="max sink rate of the load at touchdown for a gentle set-down [m/s]"
+    )
 
 
 class Scenario(BaseModel):
@@ -238,6 +252,8 @@ class Scenario(BaseModel):
             ratio = getattr(self, name) / self.dt
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
+        if self.controller.kind == "ftc" and self.events.rotor_failure is None:
+            raise ValueError("controller: kind 'ftc' needs an events.rotor_failure to tolerate")
         if self.antiswing.enabled and not self.params.load_attached:
             raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
         if self.initial.position[2] < 0.0:

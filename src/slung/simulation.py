@@ -13,6 +13,7 @@ import xarray as xr
 
 from slung.control.antiswing import AntiSwing, shape_reference
 from slung.control.base import EXTERNAL, NAUX, Controller
+from slung.control.fault_tolerant import FaultTolerantController
 from slung.control.flc import FLCController
 from slung.control.hover import HoverController
 from slung.control.nnflc import NNFLCController
@@ -54,6 +55,11 @@ def build_controller(sc: Scenario) -> Controller:
         return FLCController(sc.nominal_params, spec.gains, sc.control_period)
     if spec.kind == "nnflc":
         return NNFLCController(sc.nominal_params, spec.gains, sc.control_period)
+    if spec.kind == "ftc":
+        fault = sc.events.rotor_failure
+        assert fault is not None  # the scenario validates it
+        return FaultTolerantController(sc.nominal_params, spec.gains, sc.control_period,
+                                       fault.rotor, fault.time, spec.detection_delay)  # fmt: skip
     raise ScenarioError(f"controller.kind: unknown controller {spec.kind!r}")  # pragma: no cover
 
 
@@ -120,6 +126,7 @@ def simulate(
         [
             lim_spec.att_max, lim_spec.cable_max, lim_spec.land_vz, lim_spec.land_vh,
             lim_spec.land_tilt, lim_spec.bound, 1.0 if lim_spec.ground else 0.0,
+            lim_spec.load_set_down_vz,
         ]
     )  # fmt: skip
     es = np.zeros(NES)
@@ -161,6 +168,8 @@ def simulate(
                 progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
     n = int(es[ES_NLOG])
     status = SimStatus(int(es[ES_STATUS]))
+    if hasattr(ctrl, "explain"):  # a controller may know better why a run was lost
+        status = ctrl.explain(status, float(logs[0][n - 1]), logs[0][:n], logs[6][:n])
     return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()), ref.dwells)
 
 

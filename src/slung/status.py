@@ -18,6 +18,10 @@ class SimStatus(IntEnum):
     ATTITUDE_LIMIT = 5
     CABLE_LIMIT = 6
     GROUNDED = 7
+    LOAD_SET_DOWN = 8
+    FAULT_UNRECOVERABLE = 9
+    LOST_BEFORE_DETECTION = 10
+    THRUST_INFEASIBLE = 11
 
     @property
     def message(self) -> str:
@@ -25,8 +29,8 @@ class SimStatus(IntEnum):
 
     @property
     def ok(self) -> bool:
-        """True for a run that ended as planned (completed or landed)."""
-        return self in (SimStatus.COMPLETED, SimStatus.LANDED)
+        """True for a run that ended as planned (completed, landed, load set down)."""
+        return self in (SimStatus.COMPLETED, SimStatus.LANDED, SimStatus.LOAD_SET_DOWN)
 
 
 _MESSAGES = {
@@ -46,6 +50,23 @@ _MESSAGES = {
     ),
     SimStatus.ATTITUDE_LIMIT: "Roll or pitch exceeded the attitude limit: the vehicle lost control.",
     SimStatus.CABLE_LIMIT: "A load angle exceeded the cable-angle limit: the load swung out of bounds.",
+    SimStatus.LOAD_SET_DOWN: (
+        "The slung load was set down on the ground gently (under 0.5 m/s); the model has no "
+        "slack cable, so the run stops here."
+    ),
+    SimStatus.FAULT_UNRECOVERABLE: (
+        "After the rotor failure the fault-tolerant controller needed negative roll torque, "
+        "which push-only rotors cannot give (the rotor opposite the dead one would have to "
+        "reverse): the vehicle was lost. Declare that rotor reversible, or see docs/fault.md."
+    ),
+    SimStatus.LOST_BEFORE_DETECTION: (
+        "The vehicle was lost before, or within 2 s after, the rotor failure was detected: "
+        "the detection delay is longer than it can survive on three rotors."
+    ),
+    SimStatus.THRUST_INFEASIBLE: (
+        "After the rotor failure the two rotors beside the dead one must carry the whole weight, "
+        "and at thrust_max they cannot: the vehicle could not stay up (raise thrust_max)."
+    ),
     SimStatus.GROUNDED: (
         "The vehicle sank to the ground and touched down slowly while its reference was still "
         "in the air: it could not hold altitude."

@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numba import njit
 
+from slung.control.fault_tolerant import ftc_step
 from slung.control.flc import flc_step
 from slung.control.hover import hover_step
 from slung.control.nnflc import nnflc_step
@@ -54,3 +55,5 @@ def controller_step(
         flc_step(c, state, t, x, ref, cmd, aux)
     elif kind == 2:
         nnflc_step(c, state, t, x, ref, cmd, aux)
+    elif kind == 3:
+        ftc_step(c, state, t, x, ref, cmd, aux)

@@ -29,4 +29,5 @@ P_ARM, P_B, P_D, P_TMAX = range(17, 21)
 P_GAMMA = 21  # 4x4 row-major: thrusts T1..T4 -> (u, tau_p, tau_q, tau_r)
 P_GINV = 37  # 4x4 row-major: (u, tau_p, tau_q, tau_r) -> thrusts T1..T4
 P_SPIN = 53  # 4 spin senses s_i (+1: rotor spins about +z_B)
-NP = 57
+P_TLO = 57  # 4 lower thrust limits [N]: 0, or -thrust_reverse_max for a reversible rotor
+NP = 61

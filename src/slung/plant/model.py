@@ -53,6 +53,7 @@ def params_array(params: Params) -> np.ndarray:
     p[ix.P_GAMMA : ix.P_GAMMA + 16] = gamma.ravel()
     p[ix.P_GINV : ix.P_GINV + 16] = np.linalg.inv(gamma).ravel()
     p[ix.P_SPIN : ix.P_SPIN + 4] = SPIN
+    p[ix.P_TLO : ix.P_TLO + 4] = [-params.thrust_reverse_max if r else 0.0 for r in params.reversible]
     return p
 
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from slung.plant.layout import P_B, P_GAMMA, P_GINV, P_IR, P_SPIN, P_TMAX
+from slung.plant.layout import P_B, P_GAMMA, P_GINV, P_IR, P_SPIN, P_TLO, P_TMAX
 
 __all__ = [
     "SPIN",
@@ -63,14 +63,20 @@ def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
 
 @njit(cache=True, error_model="numpy")
 def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> None:
-    """thrusts[:] = Gamma^-1 @ cmd, each clipped to [0, thrust_max]; failed rotors give 0."""
+    """thrusts[:] = Gamma^-1 @ cmd, each clipped to [T_lo_i, thrust_max]; failed rotors give 0.
+
+    T_lo_i is 0, or -thrust_reverse_max for a reversible rotor.
+    """
     tmax = p[P_TMAX]
     for i in range(4):
         s = 0.0
         for j in range(4):
             s += p[P_GINV + 4 * i + j] * cmd[j]
-        if failed[i] != 0.0 or s < 0.0:
+        lo = p[P_TLO + i]
+        if failed[i] != 0.0:
             s = 0.0
+        elif s < lo:
+            s = lo
         elif s > tmax:
             s = tmax
         thrusts[i] = s
@@ -78,7 +84,10 @@ def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.n
 
 @njit(cache=True, error_model="numpy")
 def net_rotor_momentum(p: np.ndarray, u: float, tau_p: float, tau_q: float, tau_r: float) -> float:
-    """h = I_r sum_i s_i Omega_i [kg m^2/s] along +z_B, from the thrusts the inputs imply (U5)."""
+    """h = I_r sum_i s_i Omega_i [kg m^2/s] along +z_B, from the thrusts the inputs imply (U5).
+
+    A negative thrust (a reversible rotor) spins the rotor backwards: Omega = -sqrt(-T / b).
+    """
     if p[P_IR] == 0.0:
         return 0.0
     h = 0.0
@@ -91,6 +100,8 @@ def net_rotor_momentum(p: np.ndarray, u: float, tau_p: float, tau_q: float, tau_
         )
         if t > 0.0:
             h += p[P_SPIN + i] * math.sqrt(t / p[P_B])
+        elif t < 0.0:
+            h -= p[P_SPIN + i] * math.sqrt(-t / p[P_B])
     return p[P_IR] * h
 
 
@@ -103,21 +114,30 @@ def mix(thrusts: np.ndarray, l: float, d: float) -> np.ndarray:
 
 
 def unmix(
-    cmd: np.ndarray, l: float, d: float, thrust_max: float = math.inf, failed: np.ndarray | None = None
+    cmd: np.ndarray,
+    l: float,
+    d: float,
+    thrust_max: float = math.inf,
+    failed: np.ndarray | None = None,
+    thrust_min: float | np.ndarray = 0.0,
 ) -> np.ndarray:
-    """Rotor thrusts [N] from (u, tau_p, tau_q, tau_r), each clipped to [0, thrust_max].
+    """Rotor thrusts [N] from (u, tau_p, tau_q, tau_r), each clipped to [thrust_min, thrust_max].
 
-    ``failed``: optional mask of 4 booleans; a failed rotor gives zero thrust.
+    ``failed``: optional mask of 4 booleans; a failed rotor gives zero thrust. ``thrust_min``
+    (default 0) may be an array of 4 lower limits (negative for reversible rotors).
     """
-    t = np.clip(np.asarray(cmd, dtype=float) @ np.linalg.inv(mixer_matrix(l, d)).T, 0.0, thrust_max)
+    t = np.asarray(cmd, dtype=float) @ np.linalg.inv(mixer_matrix(l, d)).T
+    t = np.clip(t, thrust_min, thrust_max)
     if failed is not None:
         t = np.where(np.asarray(failed, dtype=bool), 0.0, t)
     return t
 
 
 def rotor_speeds(thrusts: np.ndarray, b: float) -> np.ndarray:
-    """Rotor speeds Omega_i = sqrt(T_i / b) [rad/s] (negative thrusts count as 0)."""
-    return np.sqrt(np.maximum(np.asarray(thrusts, dtype=float), 0.0) / b)
+    """Rotor speeds Omega_i = sqrt(T_i / b) [rad/s]; a negative thrust (reversible rotor) spins
+    backwards, Omega = -sqrt(-T / b)."""
+    t = np.asarray(thrusts, dtype=float)
+    return np.sign(t) * np.sqrt(np.abs(t) / b)
 
 
 def rotor_momentum(thrusts: np.ndarray, b: float, I_r: float) -> np.ndarray:

@@ -77,8 +77,8 @@ class _Builder:
             self.dwells.append((self.t, self.t + duration))
             self.t += duration
 
-    def land(self, duration: float) -> None:
-        self.leg((self.here[0], self.here[1], -LAND_DEPTH), duration)
+    def land(self, duration: float, altitude: float = 0.0) -> None:
+        self.leg((self.here[0], self.here[1], altitude - LAND_DEPTH), duration)
 
     def done(self) -> Reference:
         if not self.rows:
@@ -101,12 +101,15 @@ def route(
     psi: float = 0.0,
     t_start: float = 0.0,
     land_duration: float = 0.0,
+    land_altitude: float = 0.0,
 ) -> Reference:
     """Minimum-jerk legs from ``start`` through ``waypoints`` (each (x, y, z) [m]).
 
     Leg i lasts ``leg_durations[i]`` [s] and is followed by a hover of ``dwells[i]`` [s]; the
     route holds ``start`` until ``t_start``. With ``land_duration > 0`` a final vertical leg of
-    that duration lands at the last waypoint's (x, y). Yaw stays at ``psi`` [rad].
+    that duration lands at the last waypoint's (x, y); ``land_altitude`` is the height of the
+    vehicle's CG at touchdown (0; with a slung load, the cable length plus the hook drop, so
+    that the load is set down). Yaw stays at ``psi`` [rad].
     """
     if not (len(waypoints) == len(leg_durations) == len(dwells)) or not waypoints:
         raise ValueError("route: waypoints, leg_durations and dwells must be non-empty, equal length")
@@ -115,7 +118,7 @@ def route(
         b.leg(wp, dur)
         b.dwell(dwell)
     if land_duration > 0.0:
-        b.land(land_duration)
+        b.land(land_duration, land_altitude)
     return b.done()
 
 

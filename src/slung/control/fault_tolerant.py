@@ -1,0 +1,279 @@
+"""Fault-tolerant control after the complete loss of one rotor (thesis section 4.4, per C6).
+
+Until the fault is detected (failure time + ``detection_delay``) the nominal FLC keeps flying
+on the three remaining rotors. From detection on, yaw is given up: the outputs are
+(x, y, z, phi, theta) and the inputs (u, tau_p, tau_q), with the yaw torque fixed by the
+remaining rotors. With rotor 2 dead the reduced mixer gives T4 = tau_p / l,
+T1,3 = (u - T4 +- tau_q / l) / 2 and tau_r = d (u - 2 tau_p / l) (C6, eq. 4.45); in general
+it is derived from the rotor geometry (the 3x3 block of the mixer without the dead column).
+
+Inner loop: exact inversion of the phi, theta rows of eta_dd = W^-1 w_dot + (d/dt W^-1) w with
+Euler's equations, keeping the (Iyy - Izz) q r coupling, the rotational drag and the
+gyroscopic torque (estimated from the previous thrusts, U5), and the dependence of r_dot on
+tau_p through tau_r: a 2x2 linear solve for (tau_p, tau_q). The altitude channel is the FLC's.
+Outer loop: the FLC's (eq. 4.19), with the measured, fast-changing psi at every sample; the
+commanded tilt is a fixed inertial vector seen from a spinning body, so its rates are
+phi_d_dot = theta_d psi_dot, theta_d_dot = -phi_d psi_dot (and the second derivatives
+-phi_d psi_dot^2, -theta_d psi_dot^2) instead of a command filter.
+
+Rotors only push: with rotor 2 dead the only roll torque left is l T4 >= 0, so the strategy
+needs rotor 4 to reverse (``Params.reversible``); without it the run ends with
+``FAULT_UNRECOVERABLE`` and the reason (docs/fault.md).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from slung.control import flc
+from slung.control.flc import (
+    F_IXX,
+    F_IYY,
+    F_IZZ,
+    F_KR,
+    F_KV,
+    F_LAM,
+    FLCGains,
+    altitude_force,
+    flc_parameters,
+    flc_step,
+    outer_loop,
+)
+from slung.params import Params
+from slung.plant import layout as ix
+from slung.plant.rotors import SPIN, mixer_matrix
+from slung.status import SimStatus
+
+__all__ = ["FaultTolerantController", "ftc_step", "reduced_mixer"]
+
+(T_DEAD, T_DETECT, T_RU, T_RP, T_RQ, T_IR, T_B, T_TMAX) = range(flc.NCP_FLC, flc.NCP_FLC + 8)
+T_SUB = flc.NCP_FLC + 8  # 3x3 inverse: (u, tau_p, tau_q) -> thrusts of the live rotors
+T_LIVE = T_SUB + 9  # indices of the 3 live rotors
+T_LO = T_LIVE + 3  # lower thrust limits of rotors 1..4
+T_SPIN = T_LO + 4
+NCP_FTC = T_SPIN + 4
+
+LATE_DETECTION_WINDOW = 2.0
+"""A vehicle lost within this long after a late detection [s] was lost to the delay."""
+
+# state: the FLC's, then mode and the FTC's previous thrusts
+S_MODE = flc.NS_FLC
+S_TP = S_MODE + 1
+NS_FTC = S_TP + 4
+
+
+def reduced_mixer(l: float, d: float, dead: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(live rotor indices, 3x3 inverse (u, tau_p, tau_q) -> live thrusts, yaw row (r_u, r_p, r_q)).
+
+    ``dead`` is the 0-based index of the failed rotor; tau_r = r_u u + r_p tau_p + r_q tau_q.
+    """
+    gamma = mixer_matrix(l, d)
+    live = np.array([i for i in range(4) if i != dead])
+    inv = np.linalg.inv(gamma[:3][:, live])
+    yaw = gamma[3, live] @ inv
+    return live, inv, yaw
+
+
+@njit(cache=True, error_model="numpy")
+def _momentum(c: np.ndarray, s: np.ndarray) -> float:
+    h = 0.0
+    for i in range(4):
+        t = s[S_TP + i]
+        if t > 0.0:
+            h += c[T_SPIN + i] * math.sqrt(t / c[T_B])
+        elif t < 0.0:
+            h -= c[T_SPIN + i] * math.sqrt(-t / c[T_B])
+    return c[T_IR] * h
+
+
+@njit(cache=True, error_model="numpy")
+def ftc_step(
+    c: np.ndarray, s: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
+    aux: np.ndarray,
+) -> None:  # fmt: skip
+    """One sample: nominal FLC before detection, the fault-tolerant law after.
+
+    aux: phi_d, theta_d, mode (0 nominal, 1 fault-tolerant), thrust the attitude law demanded
+    of the rotor opposite the dead one before it was clamped to its limits [N].
+    """
+    if t < c[T_DETECT]:
+        flc_step(c, s, t, x, ref, cmd, aux)
+        aux[2] = 0.0
+        aux[3] = 0.0
+        return
+    s[S_MODE] = 1.0
+    phi = x[ix.PHI]
+    theta = x[ix.THETA]
+    sph = math.sin(phi)
+    cph = math.cos(phi)
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    tth = sth / cth
+    wp = x[ix.P]
+    wq = x[ix.Q]
+    wr = x[ix.R]
+    dphi = wp + wq * sph * tth + wr * cph * tth  # eqs 3.12-3.14
+    dth = wq * cph - wr * sph
+    dpsi = (wq * sph + wr * cph) / cth
+    # altitude: the FLC's channel (U3)
+    nu_z = altitude_force(c, x, ref, 1.0, 0.0)
+    u = max(nu_z / (cph * cth), 0.0)
+    # outer loop with the measured psi; the tilt command rotates at the yaw rate
+    phi_d, theta_d = outer_loop(c, x, ref, u, nu_z)
+    dphi_d = theta_d * dpsi
+    dtheta_d = -phi_d * dpsi
+    ddphi_d = -phi_d * dpsi * dpsi
+    ddtheta_d = -theta_d * dpsi * dpsi
+    lam0 = c[F_LAM]
+    lam1 = c[F_LAM + 1]
+    Ixx = c[F_IXX]
+    Iyy = c[F_IYY]
+    Izz = c[F_IZZ]
+    kv0 = c[F_KV] / Ixx
+    kv1 = c[F_KV + 1] / Iyy
+    acc_phi = ddphi_d + (lam0 + kv0) * (dphi_d - dphi) + lam0 * kv0 * (phi_d - phi)
+    acc_th = ddtheta_d + (lam1 + kv1) * (dtheta_d - dth) + lam1 * kv1 * (theta_d - theta)
+    # body dynamics without the controlled torques (Euler's equations, drag, gyro)
+    h = _momentum(c, s)
+    kr = c[F_KR]
+    cp = -(Izz - Iyy) * wq * wr - kr * wp - wq * h
+    cq = -(Ixx - Izz) * wp * wr - kr * wq + wp * h
+    cr = -(Iyy - Ixx) * wp * wq - kr * wr
+    # (d/dt W^-1) w, rows phi and theta
+    n_phi = (cph * tth * dphi + sph * dth / (cth * cth)) * wq
+    n_phi += (-sph * tth * dphi + cph * dth / (cth * cth)) * wr
+    n_th = -sph * dphi * wq - cph * dphi * wr
+    ru = c[T_RU]
+    rp = c[T_RP]
+    rq = c[T_RQ]
+    # phi_dd = a11 tau_p + a12 tau_q + b1,  theta_dd = a21 tau_p + a22 tau_q + b2
+    a11 = 1.0 / Ixx + cph * tth * rp / Izz
+    a12 = sph * tth / Iyy + cph * tth * rq / Izz
+    a21 = -sph * rp / Izz
+    a22 = cph / Iyy - sph * rq / Izz
+    b1 = cp / Ixx + sph * tth * cq / Iyy + cph * tth * (ru * u + cr) / Izz + n_phi
+    b2 = cph * cq / Iyy - sph * (ru * u + cr) / Izz + n_th
+    det = a11 * a22 - a12 * a21
+    r1 = acc_phi - b1
+    r2 = acc_th - b2
+    tau_p = (a22 * r1 - a12 * r2) / det
+    tau_q = (a11 * r2 - a21 * r1) / det
+    # saturation-aware allocation: the rotor opposite the dead one alone makes one torque
+    # component (tau_p = l T4 with rotor 2 dead); clamp that component to what the rotor can
+    # give, so that the others keep the total thrust instead of saturating against it
+    partner = (int(c[T_DEAD]) + 2) % 4
+    row = 0
+    for r in range(3):
+        if int(c[T_LIVE + r]) == partner:
+            row = r
+    au = c[T_SUB + 3 * row]
+    ap = c[T_SUB + 3 * row + 1]
+    aq = c[T_SUB + 3 * row + 2]
+    demand = au * u + ap * tau_p + aq * tau_q
+    target = min(max(demand, c[T_LO + partner]), c[T_TMAX])
+    if target != demand:
+        if abs(ap) >= abs(aq):
+            tau_p += (target - demand) / ap
+        else:
+            tau_q += (target - demand) / aq
+    cmd[0] = u
+    cmd[1] = tau_p
+    cmd[2] = tau_q
+    cmd[3] = ru * u + rp * tau_p + rq * tau_q  # the yaw torque the live rotors produce (C6)
+    # thrusts of the live rotors (reduced mixer), for the gyro estimate
+    for i in range(4):
+        s[S_TP + i] = 0.0
+    for r in range(3):
+        k = int(c[T_LIVE + r])
+        tk = c[T_SUB + 3 * r] * u + c[T_SUB + 3 * r + 1] * tau_p + c[T_SUB + 3 * r + 2] * tau_q
+        s[S_TP + k] = min(max(tk, c[T_LO + k]), c[T_TMAX])
+    aux[0] = phi_d
+    aux[1] = theta_d
+    aux[2] = 1.0
+    aux[3] = demand
+
+
+class FaultTolerantController:
+    """Nominal FLC until detection, then the yaw-free fault-tolerant law of section 4.4."""
+
+    kind = 3
+    aux_names = ("phi_d", "theta_d", "ftc_mode", "T_partner_demand")
+
+    def __init__(
+        self,
+        nominal: Params,
+        gains: FLCGains | None,
+        control_period: float,
+        dead_rotor: int,
+        fail_time: float,
+        detection_delay: float = 0.0,
+    ) -> None:
+        if dead_rotor not in (1, 2, 3, 4):
+            raise ValueError(f"dead_rotor must be 1..4 (got {dead_rotor})")
+        self.nominal = nominal
+        self.gains = gains or FLCGains()
+        self.control_period = control_period
+        self.dead = dead_rotor - 1
+        self.fail_time = fail_time
+        self.detection_delay = detection_delay
+
+    @property
+    def detection_time(self) -> float:
+        return self.fail_time + self.detection_delay
+
+    @property
+    def hover_feasible(self) -> bool:
+        """Whether the two rotors beside the dead one can lift the weight (the third, on the
+        dead rotor's axis, hovers near zero thrust)."""
+        n = self.nominal
+        return 2.0 * n.thrust_max > n.total_mass * n.g
+
+    def parameters(self) -> np.ndarray:
+        n = self.nominal
+        c = np.zeros(NCP_FTC)
+        c[: flc.NCP_FLC] = flc_parameters(n, self.gains, self.control_period)
+        live, inv, yaw = reduced_mixer(n.l, n.d, self.dead)
+        c[T_DEAD] = self.dead
+        c[T_DETECT] = self.detection_time
+        c[T_RU], c[T_RP], c[T_RQ] = yaw
+        c[T_IR], c[T_B], c[T_TMAX] = n.I_r, n.b, n.thrust_max
+        c[T_SUB : T_SUB + 9] = inv.ravel()
+        c[T_LIVE : T_LIVE + 3] = live
+        c[T_LO : T_LO + 4] = [-n.thrust_reverse_max if r else 0.0 for r in n.reversible]
+        c[T_SPIN : T_SPIN + 4] = SPIN
+        return c
+
+    def init(self, params: Params) -> np.ndarray:
+        return np.zeros(NS_FTC)
+
+    def step(
+        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        new = state.copy()
+        cmd = np.zeros(4)
+        ftc_step(self.parameters(), new, t, x, ref, cmd, np.zeros(16))
+        return new, cmd
+
+    def explain(self, status: SimStatus, t_end: float, t: np.ndarray, aux: np.ndarray) -> SimStatus:
+        """A more specific status for a lost run.
+
+        Lost before detection, or within 2 s of it: the detection came too late. Lost later
+        while the law kept asking the push-only rotor opposite the dead one for negative
+        thrust: the strategy is infeasible with push-only rotors.
+        """
+        if status.ok:
+            return status
+        if not self.hover_feasible and t_end > self.detection_time:
+            return SimStatus.THRUST_INFEASIBLE
+        if status is SimStatus.GROUNDED:
+            return status
+        if t_end < self.detection_time + LATE_DETECTION_WINDOW and self.detection_delay > 0.0:
+            return SimStatus.LOST_BEFORE_DETECTION
+        partner_reversible = self.nominal.reversible[(self.dead + 2) % 4]
+        active = aux[:, 2] == 1.0
+        if not partner_reversible and active.any() and np.mean(aux[active, 3] < -1e-9) > 0.2:
+            return SimStatus.FAULT_UNRECOVERABLE
+        return status
