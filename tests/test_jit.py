@@ -36,8 +36,15 @@ SCRIPT = textwrap.dedent(
         data["initial"] = {"position": (0.2, 0.1, 3.0), "load_angles": (0.1, 0.0)}
         rr = slung.simulate(Scenario.from_dict(data))
         runs[kind] = np.stack([rr[n] for n in ("x", "y", "z", "phi", "phiL", "u", "tau_p")])
+    data = load("fault-midflight").model_dump()
+    data.update(duration=0.4, log_period=0.001)
+    data["events"] = {"rotor_failure": {"rotor": 2, "time": 0.1}}
+    data["controller"]["detection_delay"] = 0.05
+    data["initial"] = {"position": (0.0, 0.0, 5.0)}
+    rr = slung.simulate(Scenario.from_dict(data))
+    runs["ftc"] = np.stack([rr[n] for n in ("x", "phi", "r", "u", "tau_p", "T4")])
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
-             status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"])
+             status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"])
     """
 )
 
@@ -52,7 +59,7 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc"):
+    for key in ("x", "T", "d", "flc", "nnflc", "ftc"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics
