@@ -25,7 +25,10 @@ def test_bundled_scenario_runs(name):
         assert not r.status.ok, name
     else:
         assert r.status.ok, (name, r.message)
-        assert r.time[-1] == pytest.approx(sc.duration)
+        if r.status is slung.SimStatus.COMPLETED:
+            assert r.time[-1] == pytest.approx(sc.duration)
+        else:  # a route that lands (or sets its load down) ends there
+            assert getattr(sc.trajectory, "land_duration", 0.0) > 0.0
     for group in sc.report.thesis_figures:
         assert group in FIGURES or group in COMPARE_FIGURES or group in ANALYSIS_FIGURES
     for other in sc.report.compare:
@@ -39,7 +42,7 @@ def test_thesis_reproduction_covers_the_chapter_5_figures():
         if sc.report.thesis:
             for nums in sc.report.thesis_figures.values():
                 numbers.update(nums)
-    wanted = {f"5.{i}" for i in (*range(1, 17), *range(25, 96))}
+    wanted = {f"5.{i}" for i in range(1, 96)}  # every figure of chapter 5
     assert wanted <= numbers
 
 
@@ -47,9 +50,11 @@ def test_every_figure_function_writes_a_file(tmp_path):
     r = slung.simulate("square-flc-load")
     nn = slung.simulate("eight-nnflc")
     paths = save_figures(r, tmp_path / "load") + save_figures(nn, tmp_path / "nn")
+    paths += save_figures(slung.simulate("fault-midflight"), tmp_path / "fault")
     paths += save_comparisons({"FLC": r, "NN-FLC": nn}, tmp_path / "cmp")
     paths += save_analysis(load("square-flc-antiswing"), tmp_path / "an", ANALYSIS_FIGURES)
     assert {p.stem for p in paths} == set(FIGURES) | set(COMPARE_FIGURES) | set(ANALYSIS_FIGURES)
+    assert len(paths) == len({p.parent.name + p.stem for p in paths})
     for p in paths:
         assert p.stat().st_size > 10_000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
