@@ -26,5 +26,19 @@ def random_state(rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
     return x
 
 
+def variant(name: str, **changes):
+    """A bundled scenario with some tables changed: a table given with a ``kind`` replaces the
+    scenario's, any other table is merged key by key, plain fields are replaced."""
+    from slung.scenario import Scenario, load
+
+    data = load(name).model_dump()
+    for key, value in changes.items():
+        if isinstance(value, dict) and isinstance(data.get(key), dict) and "kind" not in value:
+            data[key] = {**data[key], **value}
+        else:
+            data[key] = value
+    return Scenario.from_dict(data)
+
+
 def no_drag(**kw) -> Params:
     return Params(k_t=0.0, k_r=0.0, load_drag=False, **kw)

@@ -9,19 +9,9 @@ import pytest
 from scipy.optimize import brentq
 
 import slung
-from slung import Scenario, ScenarioError, SimStatus
+from conftest import variant
+from slung import ScenarioError, SimStatus
 from slung.control import HoverController
-from slung.scenario import load
-
-
-def _scenario(**changes) -> Scenario:
-    data = load("hover").model_dump()
-    for key, value in changes.items():
-        if isinstance(value, dict) and isinstance(data.get(key), dict) and "kind" not in value:
-            data[key] = {**data[key], **value}
-        else:
-            data[key] = value
-    return Scenario.from_dict(data)
 
 
 class Constant:
@@ -61,7 +51,7 @@ def test_hover_holds_position_with_load_still():
 
 
 def test_swing_decays_under_position_hold_with_load_drag():
-    sc = _scenario(duration=30.0, initial={"position": (0.0, 0.0, 5.0), "load_angles": (0.15, -0.1)})
+    sc = variant("hover", duration=30.0, initial={"position": (0.0, 0.0, 5.0), "load_angles": (0.15, -0.1)})
     r = slung.simulate(sc)
     assert r.status is SimStatus.COMPLETED
     swing = np.hypot(r["phiL"], r["thetaL"])
@@ -81,7 +71,7 @@ def test_takeoff_rests_on_ground_then_climbs():
 
 
 def test_gentle_descent_lands_and_fast_fall_crashes():
-    land = _scenario(
+    land = variant("hover",
         duration=30.0,
         params={"load_attached": False},
         trajectory={"kind": "route", "start": (0, 0, 5), "waypoints": [(0, 0, -0.3)],
@@ -90,7 +80,7 @@ def test_gentle_descent_lands_and_fast_fall_crashes():
     r = slung.simulate(land)
     assert r.status is SimStatus.LANDED
     assert -r["vz"][-1] <= 1.0 and r.time[-1] < 30.0
-    sc = _scenario(params={"load_attached": False})
+    sc = variant("hover", params={"load_attached": False})
     fall = slung.simulate(sc, controller=Constant([0.0, 0.0, 0.0, 0.0]))
     assert fall.status is SimStatus.CRASHED
     # free fall with linear drag: z(t) = z0 - g tau (t - tau (1 - exp(-t / tau))), tau = m / k_t
@@ -100,7 +90,7 @@ def test_gentle_descent_lands_and_fast_fall_crashes():
 
 
 def test_load_striking_the_ground_ends_the_run():
-    sc = _scenario(
+    sc = variant("hover",
         duration=20.0,
         trajectory={"kind": "route", "start": (0, 0, 5), "waypoints": [(0, 0, 1.0)],
                     "leg_durations": [6.0], "dwells": [10.0]},
@@ -112,11 +102,11 @@ def test_load_striking_the_ground_ends_the_run():
 
 def test_load_starting_below_ground_is_rejected():
     with pytest.raises(ScenarioError, match="load would start"):
-        slung.simulate(_scenario(initial={"position": (0.0, 0.0, 1.0)}))
+        slung.simulate(variant("hover", initial={"position": (0.0, 0.0, 1.0)}))
 
 
 def test_rotor_failure_removes_its_thrust():
-    sc = _scenario(duration=4.0, log_period=0.001, events={"rotor_failure": {"rotor": 2, "time": 2.0}})
+    sc = variant("hover", duration=4.0, log_period=0.001, events={"rotor_failure": {"rotor": 2, "time": 2.0}})
     r = slung.simulate(sc)
     t = r.time
     assert np.all(r["T2"][t >= 2.0] == 0.0)
@@ -125,7 +115,7 @@ def test_rotor_failure_removes_its_thrust():
 
 
 def test_external_controller_gives_identical_result():
-    sc = _scenario(duration=5.0, initial={"position": (0.5, -0.3, 5.0), "load_angles": (0.1, 0.05)})
+    sc = variant("hover", duration=5.0, initial={"position": (0.5, -0.3, 5.0), "load_angles": (0.1, 0.05)})
     fast = slung.simulate(sc)
     slow = slung.simulate(sc, controller=PythonHover(HoverController(sc.nominal_params, sc.controller.gains)))
     for name in ("x", "y", "z", "phiL", "u", "T1", "Fx"):
@@ -133,7 +123,7 @@ def test_external_controller_gives_identical_result():
 
 
 def test_zero_order_hold_at_the_control_period():
-    sc = _scenario(duration=1.0, control_period=0.01, log_period=0.001,
+    sc = variant("hover", duration=1.0, control_period=0.01, log_period=0.001,
                    initial={"position": (0.3, 0.0, 5.0)})  # fmt: skip
     r = slung.simulate(sc)
     tau = r["tau_q"]
@@ -143,16 +133,16 @@ def test_zero_order_hold_at_the_control_period():
 
 
 def test_nan_command_ends_diverged_not_traceback():
-    r = slung.simulate(_scenario(duration=2.0), controller=Constant([np.nan, 0, 0, 0]))
+    r = slung.simulate(variant("hover", duration=2.0), controller=Constant([np.nan, 0, 0, 0]))
     assert r.status is SimStatus.DIVERGED
     assert "diverged" in r.message
 
 
 def test_attitude_and_cable_limits():
-    solo = _scenario(duration=10.0, params={"load_attached": False})
+    solo = variant("hover", duration=10.0, params={"load_attached": False})
     flip = slung.simulate(solo, controller=Constant([19.62, 1.0, 0.0, 0.0]))
     assert flip.status is SimStatus.ATTITUDE_LIMIT
-    whirl = _scenario(duration=10.0, initial={"position": (0, 0, 20), "load_rates": (4.0, 0.0)})
+    whirl = variant("hover", duration=10.0, initial={"position": (0, 0, 20), "load_rates": (4.0, 0.0)})
     assert slung.simulate(whirl).status is SimStatus.CABLE_LIMIT
 
 
@@ -177,7 +167,7 @@ def test_non_finite_initial_state_is_a_clear_error():
 )
 def test_bad_scenarios_raise_one_line(change, needle):
     with pytest.raises(ScenarioError) as info:
-        _scenario(**change)
+        variant("hover", **change)
     assert needle in str(info.value) and "\n" not in str(info.value)
 
 
@@ -187,7 +177,9 @@ def test_unknown_scenario_name():
 
 
 def test_result_round_trip(tmp_path):
-    r = slung.simulate(_scenario(duration=2.0, initial={"position": (0, 0, 5), "load_angles": (0.1, 0)}))
+    r = slung.simulate(
+        variant("hover", duration=2.0, initial={"position": (0, 0, 5), "load_angles": (0.1, 0)})
+    )
     path = r.save(tmp_path / "out" / "result.nc")
     back = slung.load_result(path)
     assert back.dataset.identical(r.dataset)

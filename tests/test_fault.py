@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import slung
+from conftest import variant
 from slung import Params, Scenario, SimStatus
 from slung.control.fault_tolerant import reduced_mixer
 from slung.engine import _load_vz
@@ -13,16 +14,6 @@ from slung.plant import mix, params_array
 from slung.scenario import load
 
 WAYPOINTS = [(10.0, 0.0, 9.0), (10.0, 10.0, 9.0), (0.0, 10.0, 9.0), (0.0, 0.0, 9.0)]
-
-
-def _variant(name: str, **changes) -> Scenario:
-    data = load(name).model_dump()
-    for key, value in changes.items():
-        if isinstance(value, dict) and isinstance(data.get(key), dict) and "kind" not in value:
-            data[key] = {**data[key], **value}
-        else:
-            data[key] = value
-    return Scenario.from_dict(data)
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +68,7 @@ def test_reduced_mixer_reproduces_eq_4_45():
 
 
 def test_push_only_rotors_end_with_a_status_that_says_why():
-    sc = _variant("fault-square", params={"reversible": (False,) * 4, "thrust_reverse_max": 0.0})
+    sc = variant("fault-square", params={"reversible": (False,) * 4, "thrust_reverse_max": 0.0})
     r = slung.simulate(sc)
     assert r.status is SimStatus.FAULT_UNRECOVERABLE
     assert "negative roll torque" in r.message
@@ -85,15 +76,15 @@ def test_push_only_rotors_end_with_a_status_that_says_why():
 
 
 def test_nominal_flc_without_switch_crashes():
-    r = slung.simulate(_variant("fault-square", controller={"kind": "flc"}))
+    r = slung.simulate(variant("fault-square", controller={"kind": "flc"}))
     assert r.status in (SimStatus.CRASHED, SimStatus.ATTITUDE_LIMIT)
 
 
 def test_too_long_detection_delay_ends_with_a_clear_status():
-    r = slung.simulate(_variant("fault-square", controller={"kind": "ftc", "detection_delay": 5.0}))
+    r = slung.simulate(variant("fault-square", controller={"kind": "ftc", "detection_delay": 5.0}))
     assert r.status is SimStatus.LOST_BEFORE_DETECTION
     assert "detection delay" in r.message
-    ok = slung.simulate(_variant("fault-square", controller={"kind": "ftc", "detection_delay": 0.2}))
+    ok = slung.simulate(variant("fault-square", controller={"kind": "ftc", "detection_delay": 0.2}))
     assert ok.status is SimStatus.LANDED
 
 
@@ -116,7 +107,7 @@ def test_fault_with_load_sets_the_load_down():
 
 
 def test_insufficient_thrust_after_failure_says_so():
-    r = slung.simulate(_variant("fault-load", params={"thrust_max": 14.0}))
+    r = slung.simulate(variant("fault-load", params={"thrust_max": 14.0}))
     assert r.status is SimStatus.THRUST_INFEASIBLE
 
 

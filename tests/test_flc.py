@@ -8,18 +8,8 @@ import numpy as np
 import pytest
 
 import slung
-from slung import Scenario, SimStatus
-from slung.scenario import load
-
-
-def _variant(name: str, **changes) -> Scenario:
-    data = load(name).model_dump()
-    for key, value in changes.items():
-        if isinstance(value, dict) and isinstance(data.get(key), dict) and "kind" not in value:
-            data[key] = {**data[key], **value}
-        else:
-            data[key] = value
-    return Scenario.from_dict(data)
+from conftest import variant
+from slung import SimStatus
 
 
 @pytest.fixture(scope="module")
@@ -69,7 +59,7 @@ def test_load_swing_is_sustained_after_stops_without_antiswing():
 def _step(axis: str, size: float, load_attached: bool) -> tuple[slung.Result, float]:
     target = [0.0, 0.0, 6.0]
     target["xyz".index(axis)] += size
-    sc = _variant(
+    sc = variant(
         "square-flc",
         duration=25.0,
         params={"load_attached": load_attached, "load_drag": False},
@@ -93,7 +83,7 @@ def test_steps_settle_without_overshoot(axis, size, load_attached):
 
 def test_literal_thesis_error_sign_diverges():
     """Eq. 4.18 as printed (e = x - x_d with +K_v gamma) is positive feedback (physics.md C1)."""
-    flipped = _variant("square-flc", duration=30.0,
+    flipped = variant("square-flc", duration=30.0,
                        controller={"kind": "flc", "gains": {"thesis_error_sign": True}})  # fmt: skip
     r = slung.simulate(flipped)
     assert not r.status.ok
@@ -101,13 +91,13 @@ def test_literal_thesis_error_sign_diverges():
 
 
 def test_exact_tilt_form_also_tracks():
-    sc = _variant("square-flc", controller={"kind": "flc", "gains": {"exact_tilt": True}})
+    sc = variant("square-flc", controller={"kind": "flc", "gains": {"exact_tilt": True}})
     assert slung.simulate(sc).metrics()["rms_error"] < 0.10
 
 
 def test_nominal_parameters_are_the_controllers_own():
     """A controller that believes the vehicle is lighter hovers low (thesis 4.11 has no integrator)."""
-    sc = _variant("square-flc", duration=20.0, trajectory={"kind": "hold", "start": (0, 0, 5)},
+    sc = variant("square-flc", duration=20.0, trajectory={"kind": "hold", "start": (0, 0, 5)},
                   initial={"position": (0.0, 0.0, 5.0)},
                   controller={"kind": "flc", "nominal": {"m": 1.8}})  # fmt: skip
     r = slung.simulate(sc)

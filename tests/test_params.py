@@ -15,7 +15,8 @@ def test_defaults_are_thesis_tables_and_physics_md():
     assert (p.k_t, p.k_r, p.g, p.m_L, p.L, p.rho, p.S_L) == (0.95, 0.105, 9.81, 1.0, 2.0, 1.2, 0.8)
     assert (p.b, p.d, p.thrust_max, p.hook_offset) == (3.0e-5, 0.011, 15.0, (0.0, 0.0, -0.1))
     for name, field in Params.model_fields.items():
-        assert "[" in field.description or name in ("load_drag", "load_attached"), name
+        is_flag = field.annotation is bool or "bool" in str(field.annotation)
+        assert "[" in field.description or is_flag, name
     assert "thesis Table 3.1" in Params.model_fields["Ixx"].description
     assert "assumed" in Params.model_fields["b"].description
     assert p.T_L == pytest.approx(2 * math.pi * math.sqrt(2.0 / 9.81))

@@ -150,7 +150,8 @@ def _thesis_vehicle_eqs(x: np.ndarray, u: np.ndarray, prm: Params) -> np.ndarray
     """Thesis eqs 3.12-3.23 verbatim, with Omega := O2 + O4 - O1 - O3 (physics.md U5)."""
     phi, theta, psi = x[3:6]
     p, q, r = x[11:14]
-    thrusts = unmix(np.array([u[0], u[1], u[2], u[3]]), prm.l, prm.d)
+    # rotor speeds from the thrusts the inputs imply (negative: spinning backwards)
+    thrusts = unmix(np.array([u[0], u[1], u[2], u[3]]), prm.l, prm.d, thrust_min=-np.inf)
     Omega = rotor_momentum(thrusts, prm.b, 1.0)
     s, c, tn = math.sin, math.cos, math.tan
     out = np.zeros(16)

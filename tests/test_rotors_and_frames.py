@@ -57,8 +57,8 @@ def test_unmix_inverts_and_clips():
     dead = unmix(mix(thrusts, l, d), l, d, 15.0, failed=[False, True, False, False])
     assert dead[1] == 0.0 and np.allclose(dead[[0, 2, 3]], thrusts[[0, 2, 3]])
     assert rotor_speeds(np.array([7.5, -7.5]), 3e-5) == pytest.approx([500.0, -500.0])  # T = b W|W|
-    reversed4 = unmix(np.array([0.0, 3.0, 0.0, 0.0]), l, d, 15.0, thrust_min=[0, 0, 0, -2.0])
-    assert reversed4[1] == 0.0 and -2.0 <= reversed4[3] < 0.0
+    reversed4 = unmix(np.array([0.0, -3.0, 0.0, 0.0]), l, d, 15.0, thrust_min=[0, 0, 0, -2.0])
+    assert reversed4[1] > 0.0 and reversed4[3] == -2.0  # rotor 4 reverses down to its limit
 
 
 def test_hook_angles_round_trip():

@@ -23,8 +23,6 @@ needs rotor 4 to reverse (``Params.reversible``); without it the run ends with
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
@@ -38,31 +36,33 @@ from slung.control.flc import (
     F_LAM,
     FLCGains,
     altitude_force,
+    euler_rates,
     flc_parameters,
     flc_step,
+    gyro_momentum,
     outer_loop,
 )
 from slung.params import Params
 from slung.plant import layout as ix
-from slung.plant.rotors import SPIN, mixer_matrix
+from slung.plant.rotors import mixer_matrix
 from slung.status import SimStatus
 
 __all__ = ["FaultTolerantController", "ftc_step", "reduced_mixer"]
 
-(T_DEAD, T_DETECT, T_RU, T_RP, T_RQ, T_IR, T_B, T_TMAX) = range(flc.NCP_FLC, flc.NCP_FLC + 8)
-T_SUB = flc.NCP_FLC + 8  # 3x3 inverse: (u, tau_p, tau_q) -> thrusts of the live rotors
+# parameters: the FLC's (nominal model, gains, rotor spin senses), then
+(T_DEAD, T_DETECT, T_RU, T_RP, T_RQ) = range(flc.NCP_FLC, flc.NCP_FLC + 5)
+T_SUB = flc.NCP_FLC + 5  # 3x3 inverse: (u, tau_p, tau_q) -> thrusts of the live rotors
 T_LIVE = T_SUB + 9  # indices of the 3 live rotors
 T_LO = T_LIVE + 3  # lower thrust limits of rotors 1..4
-T_SPIN = T_LO + 4
-NCP_FTC = T_SPIN + 4
+NCP_FTC = T_LO + 4
 
 LATE_DETECTION_WINDOW = 2.0
 """A vehicle lost within this long after a late detection [s] was lost to the delay."""
 
-# state: the FLC's, then mode and the FTC's previous thrusts
+# state: the FLC's (its previous-thrust slots serve the gyro estimate in both modes), then mode
 S_MODE = flc.NS_FLC
-S_TP = S_MODE + 1
-NS_FTC = S_TP + 4
+S_TP = flc.S_TPREV
+NS_FTC = S_MODE + 1
 
 
 def reduced_mixer(l: float, d: float, dead: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -75,18 +75,6 @@ def reduced_mixer(l: float, d: float, dead: int) -> tuple[np.ndarray, np.ndarray
     inv = np.linalg.inv(gamma[:3][:, live])
     yaw = gamma[3, live] @ inv
     return live, inv, yaw
-
-
-@njit(cache=True, error_model="numpy")
-def _momentum(c: np.ndarray, s: np.ndarray) -> float:
-    h = 0.0
-    for i in range(4):
-        t = s[S_TP + i]
-        if t > 0.0:
-            h += c[T_SPIN + i] * math.sqrt(t / c[T_B])
-        elif t < 0.0:
-            h -= c[T_SPIN + i] * math.sqrt(-t / c[T_B])
-    return c[T_IR] * h
 
 
 @njit(cache=True, error_model="numpy")
@@ -107,17 +95,11 @@ def ftc_step(
     s[S_MODE] = 1.0
     phi = x[ix.PHI]
     theta = x[ix.THETA]
-    sph = math.sin(phi)
-    cph = math.cos(phi)
-    sth = math.sin(theta)
-    cth = math.cos(theta)
-    tth = sth / cth
     wp = x[ix.P]
     wq = x[ix.Q]
     wr = x[ix.R]
-    dphi = wp + wq * sph * tth + wr * cph * tth  # eqs 3.12-3.14
-    dth = wq * cph - wr * sph
-    dpsi = (wq * sph + wr * cph) / cth
+    sph, cph, sth, cth, dphi, dth, dpsi = euler_rates(x)  # eqs 3.12-3.14
+    tth = sth / cth
     # altitude: the FLC's channel (U3)
     nu_z = altitude_force(c, x, ref, 1.0, 0.0)
     u = max(nu_z / (cph * cth), 0.0)
@@ -137,7 +119,7 @@ def ftc_step(
     acc_phi = ddphi_d + (lam0 + kv0) * (dphi_d - dphi) + lam0 * kv0 * (phi_d - phi)
     acc_th = ddtheta_d + (lam1 + kv1) * (dtheta_d - dth) + lam1 * kv1 * (theta_d - theta)
     # body dynamics without the controlled torques (Euler's equations, drag, gyro)
-    h = _momentum(c, s)
+    h = gyro_momentum(c, s)
     kr = c[F_KR]
     cp = -(Izz - Iyy) * wq * wr - kr * wp - wq * h
     cq = -(Ixx - Izz) * wp * wr - kr * wq + wp * h
@@ -173,7 +155,7 @@ def ftc_step(
     ap = c[T_SUB + 3 * row + 1]
     aq = c[T_SUB + 3 * row + 2]
     demand = au * u + ap * tau_p + aq * tau_q
-    target = min(max(demand, c[T_LO + partner]), c[T_TMAX])
+    target = min(max(demand, c[T_LO + partner]), c[flc.F_TMAX])
     if target != demand:
         if abs(ap) >= abs(aq):
             tau_p += (target - demand) / ap
@@ -189,7 +171,7 @@ def ftc_step(
     for r in range(3):
         k = int(c[T_LIVE + r])
         tk = c[T_SUB + 3 * r] * u + c[T_SUB + 3 * r + 1] * tau_p + c[T_SUB + 3 * r + 2] * tau_q
-        s[S_TP + k] = min(max(tk, c[T_LO + k]), c[T_TMAX])
+        s[S_TP + k] = min(max(tk, c[T_LO + k]), c[flc.F_TMAX])
     aux[0] = phi_d
     aux[1] = theta_d
     aux[2] = 1.0
@@ -239,11 +221,9 @@ class FaultTolerantController:
         c[T_DEAD] = self.dead
         c[T_DETECT] = self.detection_time
         c[T_RU], c[T_RP], c[T_RQ] = yaw
-        c[T_IR], c[T_B], c[T_TMAX] = n.I_r, n.b, n.thrust_max
         c[T_SUB : T_SUB + 9] = inv.ravel()
         c[T_LIVE : T_LIVE + 3] = live
         c[T_LO : T_LO + 4] = [-n.thrust_reverse_max if r else 0.0 for r in n.reversible]
-        c[T_SPIN : T_SPIN + 4] = SPIN
         return c
 
     def init(self, params: Params) -> np.ndarray:

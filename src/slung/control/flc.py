@@ -36,7 +36,7 @@ from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import SPIN, mixer_matrix
 
-__all__ = ["FLCController", "FLCGains", "command_filter", "flc_step", "outer_loop"]
+__all__ = ["FLCController", "FLCGains", "command_filter", "euler_rates", "flc_step", "outer_loop"]
 
 # parameter array layout
 (F_M, F_G, F_IXX, F_IYY, F_IZZ, F_KT, F_KR, F_IR, F_B, F_TMAX) = range(10)
@@ -175,13 +175,33 @@ def command_filter(c: np.ndarray, state: np.ndarray, i: int, cmd: float) -> tupl
 
 @njit(cache=True, error_model="numpy")
 def gyro_momentum(c: np.ndarray, state: np.ndarray) -> float:
-    """Net rotor momentum h [kg m^2/s] from the previous thrusts (eqs 4.12-4.13, U5)."""
+    """Net rotor momentum h [kg m^2/s] from the previous thrusts (eqs 4.12-4.13, U5); a negative
+    thrust (reversible rotor) spins backwards."""
     h = 0.0
     for i in range(4):
         t = state[S_TPREV + i]
         if t > 0.0:
             h += c[F_SPIN + i] * math.sqrt(t / c[F_B])
+        elif t < 0.0:
+            h -= c[F_SPIN + i] * math.sqrt(-t / c[F_B])
     return c[F_IR] * h
+
+
+@njit(cache=True, error_model="numpy")
+def euler_rates(x: np.ndarray) -> tuple[float, float, float, float, float, float, float]:
+    """(sin phi, cos phi, sin theta, cos theta, phi_dot, theta_dot, psi_dot), eqs 3.12-3.14."""
+    sph = math.sin(x[ix.PHI])
+    cph = math.cos(x[ix.PHI])
+    sth = math.sin(x[ix.THETA])
+    cth = math.cos(x[ix.THETA])
+    tth = sth / cth
+    wp = x[ix.P]
+    wq = x[ix.Q]
+    wr = x[ix.R]
+    dphi = wp + wq * sph * tth + wr * cph * tth
+    dth = wq * cph - wr * sph
+    dpsi = (wq * sph + wr * cph) / cth
+    return sph, cph, sth, cth, dphi, dth, dpsi
 
 
 @njit(cache=True, error_model="numpy")
@@ -211,15 +231,8 @@ def attitude_torque(
     wp = x[ix.P]
     wq = x[ix.Q]
     wr = x[ix.R]
-    sph = math.sin(phi)
-    cph = math.cos(phi)
-    sth = math.sin(theta)
-    cth = math.cos(theta)
+    sph, cph, sth, cth, dphi, dth, dpsi = euler_rates(x)  # eta_dot = W^-1 w
     tth = sth / cth
-    # eta_dot = W^-1 w (eqs 3.12-3.14)
-    dphi = wp + wq * sph * tth + wr * cph * tth
-    dth = wq * cph - wr * sph
-    dpsi = (wq * sph + wr * cph) / cth
     e0 = phi_d - phi
     e1 = theta_d - theta
     e2 = psi_d - x[ix.PSI]

@@ -115,17 +115,8 @@ def nnflc_step(
 
     phi = x[ix.PHI]
     theta = x[ix.THETA]
-    sph = math.sin(phi)
-    cph = math.cos(phi)
-    sth = math.sin(theta)
-    cth = math.cos(theta)
+    sph, cph, sth, cth, rates0, rates1, rates2 = flc.euler_rates(x)  # eqs 3.12-3.14
     tth = sth / cth
-    wp = x[ix.P]
-    wq = x[ix.Q]
-    wr = x[ix.R]
-    rates0 = wp + wq * sph * tth + wr * cph * tth  # eqs 3.12-3.14
-    rates1 = wq * cph - wr * sph
-    rates2 = (wq * sph + wr * cph) / cth
     epsi = ref[3] - x[ix.PSI]
     epsi = (epsi + math.pi) % (2.0 * math.pi) - math.pi
     # network input (eq. 4.23): e, e_dot, x_ad, x_ad_dot, x_ad_dd, 1  with e = x_ad - x_a (C1)
