@@ -43,8 +43,13 @@ SCRIPT = textwrap.dedent(
     data["initial"] = {"position": (0.0, 0.0, 5.0)}
     rr = slung.simulate(Scenario.from_dict(data))
     runs["ftc"] = np.stack([rr[n] for n in ("x", "phi", "r", "u", "tau_p", "T4")])
+    data["controller"] = {"kind": "relaxed", "detection_delay": 0.05}
+    data["params"] = {"load_attached": False}
+    rr = slung.simulate(Scenario.from_dict(data))
+    runs["relaxed"] = np.stack([rr[n] for n in ("x", "phi", "r", "u", "tau_q", "T1")])
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
-             status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"])
+             status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"],
+             relaxed=runs["relaxed"])
     """
 )
 
@@ -59,7 +64,7 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc", "ftc"):
+    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics

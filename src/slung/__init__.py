@@ -11,6 +11,10 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from slung._cache_guard import ensure_fresh_cache
+
+ensure_fresh_cache()  # before any kernel loads a possibly stale compiled cache (about 1 ms)
+
 __all__ = [
     "Params",
     "ParamsError",

@@ -20,6 +20,7 @@ from slung.control.antiswing import AntiSwingSpec
 from slung.control.flc import FLCGains
 from slung.control.hover import HoverGains
 from slung.control.nnflc import NNFLCGains
+from slung.control.relaxed_hover import RelaxedGains
 from slung.params import Params, ParamsError, format_validation_error
 from slung.trajectory import Reference, eight, hold, route, square
 
@@ -83,7 +84,19 @@ class FTCSpec(_ControllerBase):
     detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
 
 
-ControllerSpec = Annotated[HoverSpec | FLCSpec | NNFLCSpec | FTCSpec, Field(discriminator="kind")]
+class RelaxedSpec(_ControllerBase):
+    """Fault tolerance with push-only rotors: FLC until detection, then the spinning relaxed
+    hover on the two rotors beside the dead one."""
+
+    kind: Literal["relaxed"] = "relaxed"
+    gains: FLCGains = Field(default_factory=FLCGains, description="the nominal FLC's gains")
+    relaxed: RelaxedGains = Field(default_factory=RelaxedGains, description="the relaxed hover's")
+    detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
+
+
+ControllerSpec = Annotated[
+    HoverSpec | FLCSpec | NNFLCSpec | FTCSpec | RelaxedSpec, Field(discriminator="kind")
+]
 
 
 class _TrajBase(BaseModel):
@@ -252,8 +265,12 @@ class Scenario(BaseModel):
             ratio = getattr(self, name) / self.dt
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
-        if self.controller.kind == "ftc" and self.events.rotor_failure is None:
-            raise ValueError("controller: kind 'ftc' needs an events.rotor_failure to tolerate")
+        if self.controller.kind in ("ftc", "relaxed") and self.events.rotor_failure is None:
+            raise ValueError(
+                f"controller: kind '{self.controller.kind}' needs an events.rotor_failure to tolerate"
+            )
+        if self.controller.kind == "relaxed" and self.events.rotor_failure.rotor not in (2, 4):
+            raise ValueError("controller: the relaxed hover flies on rotors 1 and 3: rotor 2 or 4 must fail")
         if self.antiswing.enabled and not self.params.load_attached:
             raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
         if self.initial.position[2] < 0.0:

@@ -17,6 +17,7 @@ from slung.control.fault_tolerant import FaultTolerantController
 from slung.control.flc import FLCController
 from slung.control.hover import HoverController
 from slung.control.nnflc import NNFLCController
+from slung.control.relaxed_hover import RelaxedHoverController
 from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, NSCRATCH, run_loop
 from slung.metrics import compute_metrics
 from slung.plant import layout as ix
@@ -60,6 +61,15 @@ def build_controller(sc: Scenario) -> Controller:
         assert fault is not None  # the scenario validates it
         return FaultTolerantController(sc.nominal_params, spec.gains, sc.control_period,
                                        fault.rotor, fault.time, spec.detection_delay)  # fmt: skip
+    if spec.kind == "relaxed":
+        fault = sc.events.rotor_failure
+        assert fault is not None  # the scenario validates it
+        try:
+            return RelaxedHoverController(sc.nominal_params, spec.gains, spec.relaxed,
+                                          sc.control_period, fault.rotor, fault.time,
+                                          spec.detection_delay)  # fmt: skip
+        except ValueError as exc:
+            raise ScenarioError(f"controller: {exc}") from None
     raise ScenarioError(f"controller.kind: unknown controller {spec.kind!r}")  # pragma: no cover
 
 

@@ -21,6 +21,7 @@ from slung.control.fault_tolerant import ftc_step
 from slung.control.flc import flc_step
 from slung.control.hover import hover_step
 from slung.control.nnflc import nnflc_step
+from slung.control.relaxed_hover import relaxed_step
 from slung.params import Params
 
 __all__ = ["EXTERNAL", "NAUX", "Controller", "controller_step"]
@@ -57,3 +58,5 @@ def controller_step(
         nnflc_step(c, state, t, x, ref, cmd, aux)
     elif kind == 3:
         ftc_step(c, state, t, x, ref, cmd, aux)
+    elif kind == 4:
+        relaxed_step(c, state, t, x, ref, cmd, aux)
