@@ -47,9 +47,17 @@ DEPARTURES = (
 )
 
 
+def _figure_key(sc: Scenario) -> tuple[float, str]:
+    """Sort key: the scenario's first thesis figure (5.1 < 5.10 < 5.17), then its name."""
+    numbers = [n for nums in sc.report.thesis_figures.values() for n in nums]
+    first = min((tuple(int(p) for p in n.split(".")) for n in numbers), default=(99, 999))
+    return (first[0] * 1000 + first[1], sc.name)
+
+
 def thesis_scenarios() -> list[str]:
-    """Bundled scenarios marked as part of the thesis reproduction, in file-name order."""
-    return [n for n in bundled() if load(n).report.thesis]
+    """Bundled scenarios marked as part of the thesis reproduction, in thesis-figure order."""
+    scenarios = [load(n) for n in bundled()]
+    return [sc.name for sc in sorted((sc for sc in scenarios if sc.report.thesis), key=_figure_key)]
 
 
 def write_run(result: Result, out: Path) -> list[Path]:
@@ -78,6 +86,8 @@ def _section(sc: Scenario, result: Result, figures: list[Path]) -> str:
         for k, v in format_metrics(result.metrics())
     )
     status = html.escape(f"{result.status.name.lower()}: {result.message}")
+    if sc.report.expect_failure:
+        status += " <i>(expected: this scenario demonstrates the failure)</i>"
     parts = [
         f'<section id="{html.escape(sc.name)}"><h2>{html.escape(sc.report.title or sc.name)}</h2>',
         f"<p>{html.escape(sc.description)}</p><p><b>Status</b> — {status}</p>",
