@@ -213,21 +213,31 @@ def nn_weights(result: Result) -> Figure:
 # --- comparisons of several runs (label -> result) ---
 
 
-def compare_position(results: dict[str, Result]) -> Figure:
-    """x, y, z of several runs against the reference (thesis Figs 5.85-5.86)."""
-    fig, axes = _figure(3, 2.4)
+def _compare_series(
+    results: dict[str, Result], names: tuple[str, ...], ylabels: tuple[str, ...], title: str,
+    scale: float = 1.0, reference: bool = False,
+) -> Figure:  # fmt: skip
+    """One panel per signal, one line per run (label -> result)."""
+    fig, axes = _figure(len(names), 2.5)
     first = next(iter(results.values()))
-    for ax, name in zip(axes, ("x", "y", "z"), strict=True):
-        ax.plot(first.time, first[f"{name}_ref"], label="reference", **_REF)
+    for ax, name, ylabel in zip(axes, names, ylabels, strict=True):
+        if reference:
+            ax.plot(first.time, scale * first[f"{name}_ref"], label="reference", **_REF)
         for k, (label, r) in enumerate(results.items()):
-            ax.plot(r.time, r[name], label=label, color=f"C{k}")
-        ax.set_ylabel(f"{name} [m]")
+            ax.plot(r.time, scale * r[name], label=label, color=f"C{k}", linewidth=1.0)
+        ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("position: " + " vs ".join(results), fontsize=11)
+    fig.suptitle(f"{title}: " + " vs ".join(results), fontsize=11)
     fig.tight_layout()
     return fig
+
+
+def compare_position(results: dict[str, Result]) -> Figure:
+    """x, y, z of several runs against the reference (thesis Figs 5.85-5.86)."""
+    return _compare_series(results, ("x", "y", "z"), ("x [m]", "y [m]", "z [m]"), "position",
+                           reference=True)  # fmt: skip
 
 
 def compare_xy(results: dict[str, Result]) -> Figure:
@@ -271,32 +281,13 @@ def compare_3d(results: dict[str, Result]) -> Figure:
 
 def compare_load_angles(results: dict[str, Result]) -> Figure:
     """Load swing angles of several runs (thesis Figs 5.89-5.90, 5.93)."""
-    fig, axes = _figure(2, 2.6)
-    for ax, name, label in zip(axes, ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
-        for k, (run, r) in enumerate(results.items()):
-            ax.plot(r.time, np.degrees(r[name]), label=run, color=f"C{k}", linewidth=1.0)
-        ax.set_ylabel(f"{label} [deg]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("load swing: " + " vs ".join(results), fontsize=11)
-    fig.tight_layout()
-    return fig
+    return _compare_series(results, ("phiL", "thetaL"), ("φ_L [deg]", "θ_L [deg]"), "load swing",
+                           scale=float(np.degrees(1.0)))  # fmt: skip
 
 
 def compare_load_force(results: dict[str, Result]) -> Figure:
     """Horizontal load force on the vehicle of several runs (thesis Figs 5.87-5.88)."""
-    fig, axes = _figure(2, 2.6)
-    for ax, name in zip(axes, ("Fx", "Fy"), strict=True):
-        for k, (run, r) in enumerate(results.items()):
-            ax.plot(r.time, r[name], label=run, color=f"C{k}", linewidth=1.0)
-        ax.set_ylabel(f"{name} [N]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("load force: " + " vs ".join(results), fontsize=11)
-    fig.tight_layout()
-    return fig
+    return _compare_series(results, ("Fx", "Fy"), ("Fx [N]", "Fy [N]"), "load force")
 
 
 def stability_chart(scenario: Any, n: int = 21) -> Figure:

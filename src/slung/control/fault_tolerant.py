@@ -42,6 +42,7 @@ from slung.control.flc import (
     gyro_momentum,
     outer_loop,
 )
+from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import mixer_matrix
@@ -178,7 +179,7 @@ def ftc_step(
     aux[3] = demand
 
 
-class FaultTolerantController:
+class FaultTolerantController(KernelController):
     """Nominal FLC until detection, then the yaw-free fault-tolerant law of section 4.4."""
 
     kind = 3
@@ -228,14 +229,6 @@ class FaultTolerantController:
 
     def init(self, params: Params) -> np.ndarray:
         return np.zeros(NS_FTC)
-
-    def step(
-        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        new = state.copy()
-        cmd = np.zeros(4)
-        ftc_step(self.parameters(), new, t, x, ref, cmd, np.zeros(16))
-        return new, cmd
 
     def explain(self, status: SimStatus, t_end: float, t: np.ndarray, aux: np.ndarray) -> SimStatus:
         """A more specific status for a lost run.

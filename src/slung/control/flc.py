@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import SPIN, mixer_matrix
@@ -350,7 +351,7 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
     return c
 
 
-class FLCController:
+class FLCController(KernelController):
     """The two-loop FLC on the controller's nominal parameters."""
 
     kind = 1
@@ -367,11 +368,3 @@ class FLCController:
     def init(self, params: Params) -> np.ndarray:
         """Explicit state: filter not yet initialised, no previous thrusts."""
         return np.zeros(NS_FLC)
-
-    def step(
-        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        new = state.copy()
-        cmd = np.zeros(4)
-        flc_step(self.parameters(), new, t, x, ref, cmd, np.zeros(4))
-        return new, cmd

@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
+from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
 
@@ -95,7 +96,7 @@ def hover_step(
     aux[1] = theta_d
 
 
-class HoverController:
+class HoverController(KernelController):
     """Position hold on the controller's nominal parameters (its own copy)."""
 
     kind = 0
@@ -126,11 +127,3 @@ class HoverController:
     def init(self, params: Params) -> np.ndarray:
         """Initial explicit state (empty: the controller has no memory)."""
         return np.zeros(0)
-
-    def step(
-        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """(new state, command (u, tau_p, tau_q, tau_r)) at time t."""
-        cmd = np.zeros(4)
-        hover_step(self.parameters(), state, t, x, ref, cmd, np.zeros(4))
-        return state, cmd

@@ -29,6 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from slung.control import flc
 from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
+from slung.control.kernel import KernelController
 from slung.control.nn import forward, update
 from slung.params import Params
 from slung.plant import layout as ix
@@ -186,7 +187,7 @@ def nnflc_step(
     aux[13] = ddtf
 
 
-class NNFLCController:
+class NNFLCController(KernelController):
     """NN-FLC on the controller's nominal parameters (it uses only M and, optionally, M g)."""
 
     kind = 2
@@ -219,14 +220,6 @@ class NNFLCController:
         rng = np.random.default_rng(nn.seed)
         s[S_V : S_V + N_IN * L] = rng.uniform(-nn.v_init, nn.v_init, N_IN * L)
         return s
-
-    def step(
-        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        new = state.copy()
-        cmd = np.zeros(4)
-        nnflc_step(self.parameters(), new, t, x, ref, cmd, np.zeros(16))
-        return new, cmd
 
 
 def inner_dynamics(result, params: Params, Lambda: tuple[float, ...]) -> np.ndarray:

@@ -42,6 +42,7 @@ from scipy.optimize import fsolve
 
 from slung.control import flc
 from slung.control.flc import FLCGains, flc_parameters, flc_step
+from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import SPIN, mixer_matrix
@@ -276,7 +277,7 @@ def relaxed_step(
     aux[3] = d2
 
 
-class RelaxedHoverController:
+class RelaxedHoverController(KernelController):
     """Nominal FLC until detection, then the spinning relaxed hover on rotors 1 and 3."""
 
     kind = 4
@@ -334,11 +335,3 @@ class RelaxedHoverController:
 
     def init(self, params: Params) -> np.ndarray:
         return np.zeros(NS_RELAXED)
-
-    def step(
-        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        new = state.copy()
-        cmd = np.zeros(4)
-        relaxed_step(self.parameters(), new, t, x, ref, cmd, np.zeros(16))
-        return new, cmd
