@@ -23,8 +23,12 @@ class SimStatus(IntEnum):
     LOST_BEFORE_DETECTION = 10
     THRUST_INFEASIBLE = 11
 
+    def __str__(self) -> str:  # IntEnum would print the number
+        return self.name
+
     @property
     def message(self) -> str:
+        """One sentence for the user: what happened and, where it helps, what to try."""
         return _MESSAGES[self]
 
     @property
