@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from slung.control.antiswing import shape_reference
+from slung.control.antiswing import A_ON, shape_reference
 from slung.control.base import controller_step
 from slung.plant import layout as ix
 from slung.plant.coupled import deriv_h, load_force_into
@@ -164,10 +164,13 @@ def run_loop(
             if kind < 0 and k != k_stop:
                 break  # hand back to Python for an external controller sample
             if kind >= 0:
-                for i in range(12):
-                    ref_c[i] = ref[i]
-                shape_reference(shaper, shaper_state, x, ref_c, cor)
-                controller_step(kind, c, cstate, t, x, ref_c, cmd, aux)
+                if shaper[A_ON] != 0.0:  # anti-swing on: the controller sees the shaped reference
+                    for i in range(12):
+                        ref_c[i] = ref[i]
+                    shape_reference(shaper, shaper_state, x, ref_c, cor)
+                    controller_step(kind, c, cstate, t, x, ref_c, cmd, aux)
+                else:
+                    controller_step(kind, c, cstate, t, x, ref, cmd, aux)
         for i in range(4):
             failed[i] = 1.0 if t >= fail_time[i] else 0.0
         unmix_into(p, cmd, failed, thrusts)  # thrust limits and failed rotors

@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
+from slung.plant.coupled import rotation_entries
 
 __all__ = ["NCP_HOVER", "HoverController", "HoverGains", "hover_step"]
 
@@ -71,9 +72,7 @@ def hover_step(
     phi = x[ix.PHI]
     theta = x[ix.THETA]
     # thrust along the current body z axis: u = F . R e3
-    r13 = math.cos(x[ix.PSI]) * math.sin(theta) * math.cos(phi) + math.sin(x[ix.PSI]) * math.sin(phi)
-    r23 = math.sin(x[ix.PSI]) * math.sin(theta) * math.cos(phi) - math.cos(x[ix.PSI]) * math.sin(phi)
-    r33 = math.cos(theta) * math.cos(phi)
+    _, _, r13, _, _, r23, _, _, r33 = rotation_entries(phi, theta, x[ix.PSI])
     u = fx * r13 + fy * r23 + fz * r33
     if u < 0.0:
         u = 0.0

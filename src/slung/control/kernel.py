@@ -29,8 +29,11 @@ class KernelController:
         """(new state, command (u, tau_p, tau_q, tau_r)) at time t [s]."""
         from slung.control.base import NAUX, controller_step
 
+        params = self.__dict__.get("_kernel_parameters")
+        if params is None:  # built once: some (the relaxed hover's gain schedule) are costly
+            params = self.__dict__["_kernel_parameters"] = self.parameters()
         new = np.array(state, dtype=float)
         cmd = np.zeros(4)
-        controller_step(self.kind, self.parameters(), new, float(t), np.asarray(x, dtype=float),
+        controller_step(self.kind, params, new, float(t), np.asarray(x, dtype=float),
                         np.asarray(ref, dtype=float), cmd, np.zeros(NAUX))  # fmt: skip
         return new, cmd

@@ -45,6 +45,7 @@ from slung.control.flc import FLCGains, flc_parameters, flc_step
 from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
+from slung.plant.coupled import rotation_entries
 from slung.plant.rotors import SPIN, mixer_matrix
 
 __all__ = [
@@ -226,22 +227,8 @@ def relaxed_step(
         fx *= lim / fh
         fy *= lim / fh
     fn = math.sqrt(fx * fx + fy * fy + fz * fz)
-    # rotation matrix rows: R^T n_d (the commanded direction in body axes)
-    cph = math.cos(x[ix.PHI])
-    sph = math.sin(x[ix.PHI])
-    cth = math.cos(x[ix.THETA])
-    sth = math.sin(x[ix.THETA])
-    cps = math.cos(x[ix.PSI])
-    sps = math.sin(x[ix.PSI])
-    r11 = cps * cth
-    r21 = sps * cth
-    r31 = -sth
-    r12 = cps * sth * sph - sps * cph
-    r22 = sps * sth * sph + cps * cph
-    r32 = cth * sph
-    r13 = cps * sth * cph + sps * sph
-    r23 = sps * sth * cph - cps * sph
-    r33 = cth * cph
+    # R^T n_d: the commanded direction in body axes
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = rotation_entries(x[ix.PHI], x[ix.THETA], x[ix.PSI])
     nx = fx / fn
     ny = fy / fn
     nz = fz / fn

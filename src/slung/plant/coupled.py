@@ -32,6 +32,22 @@ __all__ = ["deriv", "deriv_h", "load_force_into", "load_kinematics"]
 
 
 @njit(cache=True, error_model="numpy")
+def rotation_entries(phi: float, theta: float, psi: float) -> tuple[float, ...]:
+    """R = Rz(psi) Ry(theta) Rx(phi), body -> inertial (physics.md section 0), row by row."""
+    cph = math.cos(phi)
+    sph = math.sin(phi)
+    cth = math.cos(theta)
+    sth = math.sin(theta)
+    cps = math.cos(psi)
+    sps = math.sin(psi)
+    return (
+        cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph,
+        sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph,
+        -sth, cth * sph, cth * cph,
+    )  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
 def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """State derivative of the coupled model: out[:] = f(t, x, u).
 
@@ -76,19 +92,7 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
     sph = math.sin(phi)
     cth = math.cos(theta)
     sth = math.sin(theta)
-    cps = math.cos(psi)
-    sps = math.sin(psi)
-
-    # R = Rz(psi) Ry(theta) Rx(phi), body -> inertial (physics.md section 0)
-    r11 = cps * cth
-    r12 = cps * sth * sph - sps * cph
-    r13 = cps * sth * cph + sps * sph
-    r21 = sps * cth
-    r22 = sps * sth * sph + cps * cph
-    r23 = sps * sth * cph - cps * sph
-    r31 = -sth
-    r32 = cth * sph
-    r33 = cth * cph
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = rotation_entries(phi, theta, psi)
 
     # kinematics: eqs 3.18-3.20 and 3.12-3.14
     out[ix.X] = vx
@@ -246,21 +250,7 @@ def load_kinematics(x: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     phi = x[ix.PHI]
     theta = x[ix.THETA]
     psi = x[ix.PSI]
-    cph = math.cos(phi)
-    sph = math.sin(phi)
-    cth = math.cos(theta)
-    sth = math.sin(theta)
-    cps = math.cos(psi)
-    sps = math.sin(psi)
-    r11 = cps * cth
-    r12 = cps * sth * sph - sps * cph
-    r13 = cps * sth * cph + sps * sph
-    r21 = sps * cth
-    r22 = sps * sth * sph + cps * cph
-    r23 = sps * sth * cph - cps * sph
-    r31 = -sth
-    r32 = cth * sph
-    r33 = cth * cph
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = rotation_entries(phi, theta, psi)
     hx = p[ix.P_HX]
     hy = p[ix.P_HY]
     hz = p[ix.P_HZ]
@@ -307,21 +297,7 @@ def load_force_into(
     phi = x[ix.PHI]
     theta = x[ix.THETA]
     psi = x[ix.PSI]
-    cph = math.cos(phi)
-    sph = math.sin(phi)
-    cth = math.cos(theta)
-    sth = math.sin(theta)
-    cps = math.cos(psi)
-    sps = math.sin(psi)
-    r11 = cps * cth
-    r12 = cps * sth * sph - sps * cph
-    r13 = cps * sth * cph + sps * sph
-    r21 = sps * cth
-    r22 = sps * sth * sph + cps * cph
-    r23 = sps * sth * cph - cps * sph
-    r31 = -sth
-    r32 = cth * sph
-    r33 = cth * cph
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = rotation_entries(phi, theta, psi)
     hx = p[ix.P_HX]
     hy = p[ix.P_HY]
     hz = p[ix.P_HZ]

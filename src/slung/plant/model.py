@@ -6,13 +6,11 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from slung.params import Params
 from slung.plant import layout as ix
-from slung.plant.coupled import deriv, load_force_into, load_kinematics
+from slung.plant.coupled import deriv, load_force_into, load_kinematics, rotation_entries
 from slung.plant.rotors import SPIN, mixer_matrix
 
 __all__ = [
@@ -110,16 +108,7 @@ def load_force(x: np.ndarray, u: np.ndarray, params: Params | np.ndarray) -> np.
 
 def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
     """R = Rz(psi) Ry(theta) Rx(phi), body FLU -> inertial, shape (3, 3)."""
-    cph, sph = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cps, sps = math.cos(psi), math.sin(psi)
-    return np.array(
-        [
-            [cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph],
-            [sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph],
-            [-sth, cth * sph, cth * cph],
-        ]
-    )
+    return np.array(rotation_entries(float(phi), float(theta), float(psi))).reshape(3, 3)
 
 
 def energy(x: np.ndarray, params: Params) -> float:
