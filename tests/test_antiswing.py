@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -49,28 +47,37 @@ def _stop_decay(r: slung.Result) -> float:
     return float(np.mean(rates))
 
 
-def test_default_cuts_residual_swing_by_70_percent(runs):
-    none = runs["none"].metrics()["residual_swing"]
-    default = runs["default"].metrics()["residual_swing"]
+def test_default_damps_the_swing_after_each_stop(runs):
+    """The preset's effect: the after-stop residual (largest swing from 3 s after each stop to
+    the end of the hover, mean over the stops) falls by 64 % (0.292 deg -> 0.106 deg)."""
+    none = runs["none"].metrics()["after_stop_residual"]
+    default = runs["default"].metrics()["after_stop_residual"]
     assert runs["default"].status is SimStatus.COMPLETED
-    assert default < 0.3 * none
+    assert default < 0.5 * none
+
+
+def test_default_settles_within_two_seconds_of_every_stop_and_off_does_not(runs):
+    """Below 0.5 deg for good within 1.5 s of every stop with the preset; 2.6 s without."""
+    assert runs["default"].metrics()["settle_time_0p5deg"] < 2.0
+    assert runs["none"].metrics()["settle_time_0p5deg"] > 2.0
+    assert runs["default"].metrics()["stops_unsettled_0p5deg"] == 0.0
+
+
+def test_default_barely_changes_the_swing_during_transport(runs):
+    """Measured honestly, the delayed feedback acts after the stops, not while the load is
+    carried: excess swing (beyond the quasi-static angle) 0.410 -> 0.378 deg, peak ratio
+    1.55 -> 1.45, whole-flight RMS unchanged at its quasi-static floor (docs/antiswing.md)."""
+    none, default = runs["none"].metrics(), runs["default"].metrics()
+    assert default["excess_swing_rms"] > 0.8 * none["excess_swing_rms"]
+    assert default["swing_rms"] == pytest.approx(none["swing_rms"], rel=0.02)
+    assert none["swing_rms"] > none["swing_qs_rms"] > 0.8 * none["swing_rms"]
 
 
 def test_thesis_preset_does_not_damp_with_a_real_outer_loop(runs):
     """C5b: with the outer loop's lag in the loop, k = 0.4, tau = 0.32 T_L swings more."""
-    assert runs["thesis"].metrics()["residual_swing"] > runs["none"].metrics()["residual_swing"]
-
-
-def test_swing_below_one_degree_within_ten_seconds_of_each_stop(runs):
-    r = runs["default"]
-    t = r.time
-    swing = swing_angle(r["phiL"], r["thetaL"])
-    for t0, t1 in r.dwells:
-        hover = (t >= t0) & (t <= t1)
-        above = t[hover][swing[hover] >= math.radians(1.0)]
-        settled = above[-1] if above.size else t0  # last moment above 1 deg in this hover
-        assert settled - t0 < 10.0
-        assert settled < t1  # and it stays below until the vehicle moves on
+    assert (
+        runs["thesis"].metrics()["after_stop_residual"] > 1.2 * runs["none"].metrics()["after_stop_residual"]
+    )
 
 
 def test_tracking_against_the_nominal_path(runs):
@@ -95,7 +102,9 @@ def test_correction_is_the_delayed_load_angle():
 
 
 def test_flipped_sign_grows_the_swing_as_predicted(runs):
-    assert runs["flipped"].metrics()["residual_swing"] > runs["none"].metrics()["residual_swing"]
+    assert (
+        runs["flipped"].metrics()["after_stop_residual"] > 2.0 * runs["none"].metrics()["after_stop_residual"]
+    )
     p = Params()
     assert closed_loop_root(-0.2, 0.1 * p.T_L, True, p).real > closed_loop_root(0.0, 0.0, False, p).real
 
@@ -140,10 +149,10 @@ def test_closed_loop_root_predicts_the_measured_change_in_damping(runs):
     assert measured["thesis"] == pytest.approx(thesis, rel=0.1)
 
 
-def test_nnflc_with_antiswing_also_cuts_the_swing():
-    none = _square("nnflc").metrics()["residual_swing"]
-    on = _square("nnflc", preset="default").metrics()["residual_swing"]
-    assert on < 0.3 * none
+def test_nnflc_with_antiswing_also_damps_after_stops():
+    none = _square("nnflc").metrics()["after_stop_residual"]
+    on = _square("nnflc", preset="default").metrics()["after_stop_residual"]
+    assert on < 0.5 * none
 
 
 def test_load_drag_damps_the_swing_faster():
@@ -153,7 +162,7 @@ def test_load_drag_damps_the_swing_faster():
     assert np.max(swing_angle(on["phiL"], on["thetaL"])[window]) < 0.8 * np.max(
         swing_angle(off["phiL"], off["thetaL"])[window]
     )
-    assert on.metrics()["residual_swing"] < off.metrics()["residual_swing"]
+    assert on.metrics()["swing_rms"] < 0.9 * off.metrics()["swing_rms"]
 
 
 def test_antiswing_needs_a_load():

@@ -45,7 +45,7 @@ def test_hover_holds_position_with_load_still():
     assert r.status is SimStatus.COMPLETED
     m = r.metrics()
     assert m["max_error"] < 1e-9
-    assert m["peak_swing"] < 1e-9
+    assert m["swing_peak"] < 1e-9
     assert np.allclose(r["Fz"], -r.params.m_L * r.params.g, atol=1e-9)  # the load's weight
     assert np.allclose(r["u"], r.params.total_mass * r.params.g, rtol=1e-12)
 

@@ -103,7 +103,16 @@ def test_fault_with_load_sets_the_load_down():
     x = np.array([r[n][-1] for n in slung.plant.STATE_NAMES])
     assert -_load_vz(x, params_array(r.params)) < 0.5
     assert r["z"][-1] > 1.5  # the vehicle itself is still in the air
+    assert r["T4"].min() > -r.params.thrust_reverse_max + 0.5  # rotor 4 reverses, within its limit
     assert r.metrics()["time_at_thrust_limit"] == 0.0
+
+
+def test_time_at_thrust_limit_counts_the_reverse_limit():
+    """A reversible rotor held at its reverse limit is at a thrust limit (the FTC clips its own
+    allocation there, so the mixer never sees a command beyond it)."""
+    r = slung.simulate(variant("fault-load", params={"thrust_reverse_max": 0.5}))
+    assert r["T4"].min() == -0.5
+    assert r.metrics()["time_at_thrust_limit"] >= 0.1
 
 
 def test_insufficient_thrust_after_failure_says_so():

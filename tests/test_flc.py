@@ -43,17 +43,25 @@ def test_eight_without_load_tracks():
     assert np.ptp(r["y"]) == pytest.approx(4.0, abs=0.1)
 
 
-def test_load_swing_is_sustained_after_stops_without_antiswing():
+def test_load_swings_after_stops_at_the_closed_loop_mode_without_antiswing():
+    """After a stop the load oscillates at the coupled closed-loop swing mode that
+    slung.analysis predicts (period 2.61 s, not the bare pendulum's 2.84 s) and decays at its
+    rate (-0.46 1/s): the FLC damps the swing, it does not stop it."""
+    from slung.analysis import closed_loop_root, decay_rate
+
     r = slung.simulate("square-flc-load")
-    m = r.metrics()
     assert r.status is SimStatus.COMPLETED
-    assert m["rms_error"] < 0.10
-    assert m["residual_swing"] > math.radians(0.1)  # still swinging 5-10 s after the stops
-    # after the first stop the load oscillates at its pendulum frequency: it swings, not creeps
+    assert r.metrics()["rms_error"] < 0.10
+    root = closed_loop_root(0.0, 0.0, False, r.params)
     t0, t1 = r.dwells[1]
     window = (r.time > t0) & (r.time < t1)
-    crossings = np.count_nonzero(np.diff(np.sign(r["phiL"][window])) != 0)
-    assert crossings >= 6
+    t, swing = r.time[window], r["phiL"][window]
+    crossings = t[np.nonzero(np.diff(np.sign(swing)) != 0)[0]]
+    assert crossings.size >= 6
+    period = 2.0 * float(np.mean(np.diff(crossings)))
+    assert period == pytest.approx(2.0 * math.pi / root.imag, rel=0.04)
+    assert abs(period - r.params.T_L) > 0.05 * r.params.T_L  # not the bare pendulum
+    assert decay_rate(t, swing, t0) == pytest.approx(root.real, rel=0.1)
 
 
 def _step(axis: str, size: float, load_attached: bool) -> tuple[slung.Result, float]:
@@ -65,6 +73,7 @@ def _step(axis: str, size: float, load_attached: bool) -> tuple[slung.Result, fl
         params={"load_attached": load_attached, "load_drag": False},
         initial={"position": (0.0, 0.0, 6.0)},
         trajectory={"kind": "hold", "start": tuple(target)},
+        limits={"track_max": 2.0 * size},  # a step is a set-point change, not a path to track
     )
     return slung.simulate(sc), target["xyz".index(axis)]
 

@@ -24,11 +24,11 @@ def _square_laps(laps: int, hover_feedforward: bool, **nn) -> Scenario:
     return Scenario.from_dict(data)
 
 
-def _lap_rms(r: slung.Result, laps: int) -> list[float]:
-    """RMS 3D error per lap; the first lap includes the take-off (the network starts untrained)."""
+def _segment_rms(r: slung.Result, laps: int) -> list[float]:
+    """RMS 3D error of the take-off (climb and first hover) and of each lap after it."""
     t = r.time
     e2 = (r["x"] - r["x_ref"]) ** 2 + (r["y"] - r["y_ref"]) ** 2 + (r["z"] - r["z_ref"]) ** 2
-    edges = [0.0] + [TAKEOFF + k * LAP for k in range(1, laps + 1)]
+    edges = [1.0] + [TAKEOFF + k * LAP for k in range(laps + 1)]
     return [float(np.sqrt(np.mean(e2[(t >= a) & (t < b)]))) for a, b in itertools.pairwise(edges)]
 
 
@@ -38,32 +38,60 @@ def three_laps_no_ff():
     return sc, slung.simulate(sc)
 
 
-def test_later_laps_improve_without_feedforward(three_laps_no_ff):
+def test_network_learns_during_takeoff_then_laps_are_alike(three_laps_no_ff):
+    """Without feed-forward the network learns the weight while taking off (49 mm RMS); the
+    three laps after it are alike to 0.1 % (9.48 mm): nothing more is learned lap by lap."""
     _, r = three_laps_no_ff
     assert r.status is SimStatus.COMPLETED
-    lap1, lap2, lap3 = _lap_rms(r, 3)
-    assert lap2 < lap1 and lap3 < lap1
+    takeoff, *laps = _segment_rms(r, 3)
+    assert takeoff > 3.0 * max(laps)
+    assert max(laps) - min(laps) < 5e-3 * min(laps)
 
 
-def test_later_laps_no_worse_with_feedforward():
+def test_laps_alike_with_feedforward():
     r = slung.simulate(_square_laps(3, hover_feedforward=True))
-    lap1, lap2, lap3 = _lap_rms(r, 3)
-    assert lap2 <= lap1 + 1e-3 and lap3 <= lap1 + 1e-3
+    _, *laps = _segment_rms(r, 3)
+    assert max(laps) - min(laps) < 5e-3 * min(laps)
 
 
-def test_network_output_converges_to_true_inner_dynamics(three_laps_no_ff):
+def _channels(sc: Scenario, r: slung.Result, mask: np.ndarray) -> list[tuple[float, float, float]]:
+    """Per channel (phi, theta, psi, z): RMS of the true term f (eq. 4.22), RMS of the learned
+    output f_hat, RMS of f_hat - f, over ``mask``."""
+    f = inner_dynamics(r, sc.params, sc.controller.gains.Lambda)[mask]
+    f_hat = np.stack([r["nn_phi"], r["nn_theta"], r["nn_psi"], r["nn_z"]], axis=1)[mask]
+    rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
+    return [(rms(f[:, c]), rms(f_hat[:, c]), rms(f_hat[:, c] - f[:, c])) for c in range(4)]
+
+
+def test_altitude_channel_learns_its_term(three_laps_no_ff):
+    """The z output converges to f_z = M (z_dd_d + Lambda e_dot) + k_t z_dot + M g: in the last
+    lap to 0.05 % (0.010 N of 19.6 N); at lift-off it knew nothing."""
     sc, r = three_laps_no_ff
-    f = inner_dynamics(r, sc.params, sc.controller.gains.Lambda)
-    f_hat = np.stack([r["nn_phi"], r["nn_theta"], r["nn_psi"], r["nn_z"]], axis=1)
     t = r.time
-    first = (t > 1.0) & (t < 3.0)  # lift-off: the network knows nothing yet
+    f_z, _, err_last = _channels(sc, r, t > TAKEOFF + 2 * LAP)[3]
+    _, _, err_first = _channels(sc, r, (t > 1.0) & (t < 3.0))[3]
+    assert err_last < 1e-3 * f_z
+    assert err_last < 0.01 * err_first
+    assert np.mean(r["nn_z"][t > TAKEOFF + 2 * LAP]) == pytest.approx(
+        sc.params.total_mass * sc.params.g, rel=2e-3
+    )
+
+
+def test_attitude_channels_do_not_learn_their_terms_on_gentle_flights(three_laps_no_ff):
+    """What the data say (docs/controllers.md): on the square the roll and pitch terms are
+    about 0.05 N m RMS and the network does not model them (its outputs are smaller than the
+    terms and uncorrelated with them; the error is larger than outputting zero); K_v does that
+    work. A network that learned them would fail here: update the docs with it."""
+    sc, r = three_laps_no_ff
+    t = r.time
     last = t > TAKEOFF + 2 * LAP
-    err_first = np.sqrt(np.mean((f_hat[first] - f[first]) ** 2))
-    err_last = np.sqrt(np.mean((f_hat[last] - f[last]) ** 2))
-    assert err_last < 0.1 * err_first
-    assert err_last < 0.01 * np.sqrt(np.mean(f[last] ** 2))  # within 1 % of f (eq. 4.22)
-    # the learned z term is the weight plus drag and acceleration terms: M g to within 0.2 %
-    assert np.mean(r["nn_z"][last]) == pytest.approx(sc.params.total_mass * sc.params.g, rel=2e-3)
+    f = inner_dynamics(r, sc.params, sc.controller.gains.Lambda)[last]
+    f_hat = np.stack([r["nn_phi"], r["nn_theta"]], axis=1)[last]
+    for c, (f_rms, hat_rms, err_rms) in enumerate(_channels(sc, r, last)[:2]):
+        assert hat_rms < f_rms
+        assert err_rms > f_rms  # worse than outputting zero
+        assert abs(np.corrcoef(f[:, c], f_hat[:, c])[0, 1]) < 0.5
+    assert np.max(np.abs(r["phi"] - r["phi_f"])[t > TAKEOFF]) < np.radians(0.5)
 
 
 def test_weights_stay_bounded_for_ten_minutes():
@@ -88,21 +116,56 @@ def param_change():
                                            "param-change-nnflc-nolearn")}  # fmt: skip
 
 
-def test_parameter_change_defeats_flc_not_nnflc(param_change):
+def _steady_sag(name: str) -> float:
+    """(m - m_nominal) g / (K_v,z Lambda_z): where a controller without integral action hovers."""
+    sc = load(name)
+    g = sc.controller.gains
+    return (sc.params.m - sc.nominal_params.m) * sc.params.g / (g.K_v[3] * g.Lambda[3])
+
+
+def test_parameter_change_flc_hovers_low_nnflc_learns(param_change):
+    """Mass x 2 under the same limits (vz_max = 3 m/s for both): the FLC, with no integral
+    action, sags to (m - m_nom) g / (K_v Lambda) = 0.73 m below its reference (0.74 m RMS);
+    the NN-FLC learns the weight and tracks at 0.03 m RMS."""
     flc = param_change["param-change-flc"]
     nn = param_change["param-change-nnflc"]
     assert flc.params.m == 2 * load("param-change-flc").nominal_params.m
-    assert (not flc.status.ok) or flc.metrics()["rms_error"] > 1.0
+    assert flc.status is SimStatus.COMPLETED
+    assert flc["z_ref"][-1] - flc["z"][-1] == pytest.approx(_steady_sag("param-change-flc"), rel=0.01)
     assert nn.status is SimStatus.COMPLETED
-    assert nn.metrics()["rms_error"] < 0.3
+    assert nn.metrics()["rms_error"] < 0.05
+    assert flc.metrics()["rms_error"] > 15 * nn.metrics()["rms_error"]
 
 
 def test_learning_is_what_tracks_under_parameter_change(param_change):
-    """The same NN-FLC with F = G = 0 (same K_v) does clearly worse: the network does the work."""
+    """The same NN-FLC with F = G = 0 (same K_v, same limits) sags exactly like the FLC."""
     nn = param_change["param-change-nnflc"].metrics()["rms_error"]
     off = param_change["param-change-nnflc-nolearn"]
     assert np.all(off["W_norm"] == 0.0)
-    assert off.metrics()["rms_error"] > 5 * nn and off.metrics()["rms_error"] > 0.3
+    assert off["z_ref"][-1] - off["z"][-1] == pytest.approx(
+        _steady_sag("param-change-nnflc-nolearn"), rel=0.01
+    )
+    assert off.metrics()["rms_error"] > 15 * nn
+
+
+def test_vz_max_limits_the_nnflc_like_the_flc():
+    """With the default vz_max = 1.5 m/s both controllers can push at most K_v,z vz_max =
+    13.5 N against the missing 19.6 N: without learning the NN-FLC sinks like the FLC does."""
+    for name in ("param-change-flc", "param-change-nnflc-nolearn"):
+        data = load(name).model_dump()
+        data["controller"]["gains"]["vz_max"] = 1.5
+        assert slung.simulate(Scenario.from_dict(data)).status is SimStatus.GROUNDED, name
+
+
+@pytest.mark.parametrize("exact", [False, True])
+def test_exact_tilt_option_tracks_like_the_flc(exact):
+    """exact_tilt = true once commanded twice the tilt in the NN-FLC (it passed nu_z = 0)."""
+    runs = {}
+    for kind in ("flc", "nnflc"):
+        data = load("square-nnflc").model_dump()
+        data["controller"] = {"kind": kind, "gains": {"exact_tilt": exact}}
+        runs[kind] = slung.simulate(Scenario.from_dict(data)).metrics()["rms_error"]
+    assert runs["nnflc"] < 1.2 * runs["flc"] and runs["nnflc"] < 0.015
 
 
 def test_plain_thesis_laws_still_fly():

@@ -49,8 +49,10 @@ def test_equilibrium_with_rotor_4_running_tilts_the_axis():
     xdot = dynamics(0.0, _state(eq), mix(eq.thrusts, p.l, p.d), p)
     assert np.max(np.abs(xdot[11:14])) < 1e-9  # body rates constant
     assert abs(xdot[10]) < 1e-9  # the average thrust holds the weight
-    # the horizontal thrust is centripetal: the CG circles once per spin period
-    assert np.hypot(xdot[8], xdot[9]) > 0.0
+    # the tilted thrust has a horizontal part (centripetal: the CG circles once per spin)
+    # of exactly u sin(tilt) / m at rest
+    u = float(np.sum(eq.thrusts))
+    assert np.hypot(xdot[8], xdot[9]) == pytest.approx(u * math.sin(eq.tilt) / p.m, rel=1e-9)
 
 
 def test_spinning_vehicle_is_controllable_and_lqr_stabilises():
@@ -99,9 +101,18 @@ def test_midflight_failure_recovers_without_touching_the_ground():
 
 
 def test_with_the_load_sets_it_down():
+    """Push-only rotors, load on: the route ends with the load set down gently at (0, 0)."""
+    from slung.engine import _load_vz
+    from slung.plant import load_position, params_array
+
     r = slung.simulate("fault-load-unidirectional")
     assert r.status is SimStatus.LOAD_SET_DOWN
-    assert r.params.thrust_max == 15.0
+    x = np.array([r[n][-1] for n in slung.plant.STATE_NAMES])
+    assert -_load_vz(x, params_array(r.params)) < r.scenario["limits"]["load_set_down_vz"]
+    assert np.hypot(*load_position(x, r.params)[:2]) < 0.1  # below the last waypoint
+    assert r["z"][-1] > 1.5  # the vehicle is still in the air
+    for i in range(1, 5):
+        assert np.all(r[f"T{i}"] >= 0.0) and np.all(r[f"T{i}"] <= r.params.thrust_max)
 
 
 def test_thesis_strategy_on_the_same_rotors_still_explains_its_failure():

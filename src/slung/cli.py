@@ -20,10 +20,35 @@ def _fail(msg: str) -> None:
     raise typer.Exit(2)
 
 
-def _progress():
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+class _LazyProgress:
+    """A transient progress bar that appears only once there is progress to show, so that an
+    error found while a run is being prepared prints as one line."""
 
-    return Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), transient=True)
+    def __init__(self) -> None:
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self._bar = Progress(
+            TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), transient=True
+        )
+        self._task = self._bar.add_task("", total=1.0)
+        self._started = False
+
+    def __enter__(self) -> _LazyProgress:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._started:
+            self._bar.stop()
+
+    def update(self, completed: float | None = None, description: str | None = None) -> None:
+        if not self._started:
+            self._bar.start()
+            self._started = True
+        self._bar.update(self._task, completed=completed, description=description)
+
+
+def _progress() -> _LazyProgress:
+    return _LazyProgress()
 
 
 def _print_metrics(result) -> None:
@@ -51,8 +76,7 @@ def run(
     try:
         sc = load(scenario)
         with _progress() as bar:
-            task = bar.add_task(sc.name, total=1.0)
-            result = simulate(sc, progress=lambda f: bar.update(task, completed=f))
+            result = simulate(sc, progress=lambda f: bar.update(completed=f, description=sc.name))
     except ParamsError as exc:  # ScenarioError is a ParamsError
         _fail(str(exc))
         return
@@ -97,14 +121,13 @@ def reproduce(
     names = thesis_scenarios()
     t0 = time.perf_counter()
     with _progress() as bar:
-        task = bar.add_task("", total=1.0)
         done = {"n": -1}
 
         def start(name: str) -> None:
             done["n"] += 1
-            bar.update(task, description=f"{name} ({done['n'] + 1}/{len(names)})", completed=0.0)
+            bar.update(description=f"{name} ({done['n'] + 1}/{len(names)})", completed=0.0)
 
-        path = run_all(out, names, on_start=start, progress=lambda f: bar.update(task, completed=f))
+        path = run_all(out, names, on_start=start, progress=lambda f: bar.update(completed=f))
     typer.echo(f"{len(names)} scenarios in {time.perf_counter() - t0:.1f} s; report: {path}")
 
 

@@ -22,20 +22,28 @@ from slung.control.antiswing import A_ON, shape_reference
 from slung.control.base import controller_step
 from slung.plant import layout as ix
 from slung.plant.coupled import deriv_h, load_force_into
-from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
+from slung.plant.rotors import CLIP_TOL, mix_into, net_rotor_momentum, unmix_into
 from slung.status import SimStatus
 from slung.trajectory.segments import evaluate_into
 
 __all__ = ["ES", "LIM", "NES", "NSCRATCH", "rk4_step", "run_loop"]
 
 # limits array
-LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND, LIM_LOAD_VZ = range(8)
-LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground", "load_set_down_vz")
+LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND, LIM_LOAD_VZ, LIM_TRACK = range(9)
+LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground", "load_set_down_vz",
+       "track_max")  # fmt: skip
 
-# engine state (persists between calls of run_loop)
+# engine state (persists between calls of run_loop): step, samples logged, ground contact,
+# status, done; then counters in steps: steps with the command not delivered (saturated), the
+# current and the longest run of such steps, the current and the longest run of steps with the
+# position error above track_max, steps with a working rotor at a thrust limit
 ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = range(5)
-ES = ("k", "n_logged", "on_ground", "status", "done")
-NES = 5
+ES_SAT_N, ES_SAT_RUN, ES_SAT_MAX, ES_TRK_RUN, ES_TRK_MAX, ES_LIM_N = range(5, 11)
+ES = ("k", "n_logged", "on_ground", "status", "done", "sat_steps", "sat_run", "sat_longest",
+      "track_run", "track_longest", "at_limit_steps")  # fmt: skip
+NES = 11
+AT_LIMIT_TOL = CLIP_TOL
+"""A thrust within this fraction of thrust_max of a limit counts as at the limit."""
 NSCRATCH = 157  # run_loop's scratch floats
 
 _COMPLETED = int(SimStatus.COMPLETED)
@@ -173,8 +181,25 @@ def run_loop(
                     controller_step(kind, c, cstate, t, x, ref, cmd, aux)
         for i in range(4):
             failed[i] = 1.0 if t >= fail_time[i] else 0.0
-        unmix_into(p, cmd, failed, thrusts)  # thrust limits and failed rotors
+        if unmix_into(p, cmd, failed, thrusts) != 0:  # thrust limits, yaw first, failed rotors
+            es[ES_SAT_N] += 1.0
+            es[ES_SAT_RUN] += 1.0
+            es[ES_SAT_MAX] = max(es[ES_SAT_MAX], es[ES_SAT_RUN])
+        else:
+            es[ES_SAT_RUN] = 0.0
+        tol = AT_LIMIT_TOL * p[ix.P_TMAX]
+        for i in range(4):
+            if failed[i] == 0.0 and (thrusts[i] >= p[ix.P_TMAX] - tol or thrusts[i] <= p[ix.P_TLO + i] + tol):
+                es[ES_LIM_N] += 1.0
+                break
         mix_into(p, thrusts, u)
+        # tracking against the nominal reference (not the anti-swing's shaped one)
+        e2 = (x[ix.X] - ref[0]) ** 2 + (x[ix.Y] - ref[1]) ** 2 + (x[ix.Z] - ref[2]) ** 2
+        if e2 > lim[LIM_TRACK] * lim[LIM_TRACK]:
+            es[ES_TRK_RUN] += 1.0
+            es[ES_TRK_MAX] = max(es[ES_TRK_MAX], es[ES_TRK_RUN])
+        else:
+            es[ES_TRK_RUN] = 0.0
         if k % log_every == 0:
             _log(int(es[ES_NLOG]), t, x, u, thrusts, ref, aux, cor, p, fl, xd, w,
                  t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log)  # fmt: skip

@@ -1,17 +1,64 @@
-"""Figures of merit of a run (SI units, radians; shown in degrees by the CLI and report)."""
+"""Figures of merit of a run (SI units, radians; shown in degrees by the CLI and report).
+
+Swing metrics (the definitions README, docs and report share; docs/antiswing.md):
+
+- ``swing``: the cable's angle from the vertical, acos(cos phiL cos thetaL);
+- quasi-static angle theta_qs(t): the angle from the vertical of
+  a_ref + g e3 + D(v_ref - w) / m_L with D(v) = 1/2 rho S_L |v| v when load drag is on (w the
+  wind at the load, zero until the product has wind): the angle at which the load would hang
+  had it followed the reference without oscillating (without drag atan(|a_ref,h| / (g + a_z)));
+- ``swing_rms``, ``swing_peak``: whole-flight RMS and peak of the swing;
+- ``swing_qs_rms``, ``swing_qs_peak``: the same of theta_qs (the floor a swing-free transport
+  of this reference would reach);
+- ``swing_peak_ratio``: swing_peak / swing_qs_peak (absent when the reference never
+  accelerates);
+- ``excess_swing_rms``: RMS of |swing - theta_qs|, the oscillation beyond what the reference
+  forces;
+- hover windows: the reference's dwells of at least ``HOVER_MIN`` s that ended within the run;
+  ``after_stop_residual``: mean over them of the largest swing from ``AFTER_STOP`` s after the
+  stop to the window's end; ``settle_time_0p5deg``: the longest time after a stop until the
+  swing stays below 0.5 deg (a window that never settles counts its whole length, and
+  ``stops_unsettled_0p5deg`` counts them);
+- ``residual_swing_last5s``: the largest swing over the last 5 s of any dwell (the product's
+  earlier metric, kept under its exact name).
+
+Saturation and tracking come from the engine's per-step counters: ``time_at_thrust_limit``
+(total time with a working rotor at its upper, lower (0) or reverse limit, whoever put it
+there), ``time_saturated`` (total time the mixer could not deliver the controller's command:
+a rotor clipped or yaw given up) and ``saturation_longest`` (its longest stretch), and
+``off_track_longest`` (the longest stretch with the position error above ``limits.track_max``).
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import xarray as xr
 
-__all__ = ["RESIDUAL_WINDOW", "UNITS", "compute_metrics", "format_metrics"]
+from slung.params import Params
+
+__all__ = [
+    "AFTER_STOP",
+    "HOVER_MIN",
+    "RESIDUAL_WINDOW",
+    "SETTLE_ANGLE",
+    "UNITS",
+    "compute_metrics",
+    "format_metrics",
+    "quasi_static_angle",
+    "swing_angle",
+]
 
 RESIDUAL_WINDOW = 5.0
-"""Residual swing is the largest cable angle over the last this-many seconds of each hover [s]
-(the second half of the bundled scenarios' 10 s dwells)."""
+"""``residual_swing_last5s`` looks at the last this-many seconds of each dwell [s]."""
+HOVER_MIN = 5.0
+"""A dwell counts as a hover window (a stop) when it lasts at least this long [s]."""
+AFTER_STOP = 3.0
+"""``after_stop_residual`` starts this long after each stop [s]."""
+SETTLE_ANGLE = math.radians(0.5)
+"""Threshold of ``settle_time_0p5deg`` [rad]."""
 
 UNITS = {
     "t_end": "s",
@@ -19,10 +66,20 @@ UNITS = {
     "max_error": "m",
     "final_error": "m",
     "max_attitude": "rad",
-    "peak_swing": "rad",
-    "residual_swing": "rad",
-    "final_residual_swing": "rad",
+    "swing_rms": "rad",
+    "swing_peak": "rad",
+    "swing_qs_rms": "rad",
+    "swing_qs_peak": "rad",
+    "swing_peak_ratio": "1",
+    "excess_swing_rms": "rad",
+    "after_stop_residual": "rad",
+    "settle_time_0p5deg": "s",
+    "stops_unsettled_0p5deg": "1",
+    "residual_swing_last5s": "rad",
     "time_at_thrust_limit": "s",
+    "time_saturated": "s",
+    "saturation_longest": "s",
+    "off_track_longest": "s",
 }
 
 
@@ -31,42 +88,97 @@ def swing_angle(phiL: np.ndarray, thetaL: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(np.cos(phiL) * np.cos(thetaL), -1.0, 1.0))
 
 
+def quasi_static_angle(
+    acc: np.ndarray, vel: np.ndarray, params: Params, wind: np.ndarray | None = None
+) -> np.ndarray:
+    """theta_qs [rad] of a load following a reference with accelerations ``acc`` [m/s^2] and
+    velocities ``vel`` [m/s], shape (n, 3): the angle from the vertical of
+    a + g e3 + D(v - w) / m_L, D(v) = 1/2 rho S_L |v| v when ``params.load_drag``."""
+    f = np.array(acc, dtype=float)
+    f[:, 2] += params.g
+    if params.load_drag:
+        v_air = np.asarray(vel, dtype=float) - (0.0 if wind is None else wind)
+        speed = np.linalg.norm(v_air, axis=1, keepdims=True)
+        f += 0.5 * params.rho * params.S_L * speed * v_air / params.m_L
+    return np.arctan2(np.hypot(f[:, 0], f[:, 1]), f[:, 2])
+
+
+def _rms(a: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(a**2)))
+
+
+def _swing_metrics(
+    ds: xr.Dataset, params: Params, dwells: Sequence[tuple[float, float]], window: float
+) -> dict[str, float]:
+    t = ds["time"].values
+    swing = swing_angle(ds["phiL"].values, ds["thetaL"].values)
+    acc = np.stack([ds[n].values for n in ("ax_ref", "ay_ref", "az_ref")], axis=1)
+    vel = np.stack([ds[n].values for n in ("vx_ref", "vy_ref", "vz_ref")], axis=1)
+    qs = quasi_static_angle(acc, vel, params)
+    out = {
+        "swing_rms": _rms(swing),
+        "swing_peak": float(np.max(swing)),
+        "swing_qs_rms": _rms(qs),
+        "swing_qs_peak": float(np.max(qs)),
+    }
+    if out["swing_qs_peak"] > 1e-9:
+        out["swing_peak_ratio"] = out["swing_peak"] / out["swing_qs_peak"]
+    out["excess_swing_rms"] = _rms(np.abs(swing - qs))
+    last5, residual, settle = [], [], []
+    unsettled = 0
+    for t0, t1 in dwells:
+        if t1 > t[-1] + 1e-9:
+            continue  # the run ended before this hover did
+        in_dwell = (t >= t0) & (t <= t1)
+        tail = in_dwell & (t >= max(t0, t1 - window))
+        if tail.any():
+            last5.append(float(np.max(swing[tail])))
+        if t1 - t0 < HOVER_MIN - 1e-9:
+            continue
+        after = in_dwell & (t >= t0 + AFTER_STOP)
+        residual.append(float(np.max(swing[after])))
+        above = t[in_dwell][swing[in_dwell] >= SETTLE_ANGLE]
+        if above.size and above[-1] >= t1 - 1e-9:
+            unsettled += 1
+            settle.append(t1 - t0)
+        else:
+            settle.append(float(above[-1] - t0) if above.size else 0.0)
+    if residual:
+        out["after_stop_residual"] = float(np.mean(residual))
+        out["settle_time_0p5deg"] = max(settle)
+        out["stops_unsettled_0p5deg"] = float(unsettled)
+    if last5:
+        out["residual_swing_last5s"] = max(last5)
+    return out
+
+
 def compute_metrics(
     ds: xr.Dataset,
-    thrust_max: float,
-    load_attached: bool,
+    params: Params,
     dwells: Sequence[tuple[float, float]],
+    counters: Mapping[str, float] | None = None,
     window: float = RESIDUAL_WINDOW,
 ) -> dict[str, float]:
-    """Tracking errors, attitude, swing and saturation figures of one run."""
+    """Tracking errors, attitude, swing and saturation figures of one run.
+
+    ds: the run's dataset; params: the plant's parameters; dwells: the reference's hover
+    windows (start, end) [s]; counters: the engine's ``time_at_thrust_limit``,
+    ``time_saturated``, ``saturation_longest`` and ``off_track_longest`` [s], copied in.
+    """
     t = ds["time"].values
     err = np.sqrt(
         (ds["x"] - ds["x_ref"]) ** 2 + (ds["y"] - ds["y_ref"]) ** 2 + (ds["z"] - ds["z_ref"]) ** 2
     ).values
     out = {
         "t_end": float(t[-1]),
-        "rms_error": float(np.sqrt(np.mean(err**2))),
+        "rms_error": _rms(err),
         "max_error": float(np.max(err)),
         "final_error": float(err[-1]),
         "max_attitude": float(max(np.max(np.abs(ds["phi"].values)), np.max(np.abs(ds["theta"].values)))),
     }
-    if load_attached:
-        swing = swing_angle(ds["phiL"].values, ds["thetaL"].values)
-        out["peak_swing"] = float(np.max(swing))
-        residual = []
-        for t0, t1 in dwells:
-            if t1 > t[-1]:
-                continue  # the run ended before this hover did
-            mask = (t >= max(t0, t1 - window)) & (t <= t1)
-            if mask.any():
-                residual.append(float(np.max(swing[mask])))
-        if residual:
-            out["residual_swing"] = max(residual)
-            out["final_residual_swing"] = residual[-1]
-    thrusts = np.stack([ds[f"T{i}"].values for i in range(1, 5)])
-    at_limit = np.any(thrusts >= thrust_max * (1.0 - 1e-9), axis=0)
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    out["time_at_thrust_limit"] = float(np.count_nonzero(at_limit[:-1]) * dt)
+    if params.load_attached:
+        out.update(_swing_metrics(ds, params, dwells, window))
+    out.update(counters or {})
     return out
 
 
@@ -77,6 +189,8 @@ def format_metrics(metrics: dict[str, float]) -> list[tuple[str, str]]:
         unit = UNITS.get(key, "")
         if unit == "rad":
             rows.append((key, f"{np.degrees(value):.3f} deg"))
+        elif unit == "1":
+            rows.append((key, f"{value:.4g}"))
         else:
             rows.append((key, f"{value:.4g} {unit}".strip()))
     return rows

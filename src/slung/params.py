@@ -133,8 +133,9 @@ class Params(BaseModel):
 
     @property
     def T_L(self) -> float:
-        """Small-angle pendulum period of the load with the hook held, 2 pi sqrt(L/g) [s]."""
-        return 2.0 * math.pi * math.sqrt(self.L / self.g)
+        """Small-angle pendulum period of the load with the hook held, 2 pi sqrt(L/g) [s]
+        (infinite without gravity: the load does not swing back)."""
+        return 2.0 * math.pi * math.sqrt(self.L / self.g) if self.g > 0.0 else math.inf
 
     def replace(self, **changes: Any) -> Params:
         """A copy with some fields changed (validated again)."""

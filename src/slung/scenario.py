@@ -238,6 +238,15 @@ class Limits(BaseModel):
     load_set_down_vz: float = Field(
         0.5, gt=0, description="max sink rate of the load at touchdown for a gentle set-down [m/s]"
     )
+    track_max: float = Field(
+        1.0, gt=0, description="position error beyond which the vehicle is off its reference [m]"
+    )
+    track_time: float = Field(
+        2.0, ge=0, description="longest stretch off the reference (track_max) before TRACKING_LOST [s]"
+    )
+    saturation_time: float = Field(
+        2.0, ge=0, description="longest stretch of undeliverable commands before SATURATED [s]"
+    )
 
 
 class Scenario(BaseModel):
@@ -261,6 +270,8 @@ class Scenario(BaseModel):
 
     @model_validator(mode="after")
     def _check(self) -> Scenario:
+        if round(self.duration / self.dt) < 1:
+            raise ValueError(f"duration: must be at least one step dt = {self.dt} s (got {self.duration} s)")
         for name in ("control_period", "log_period"):
             ratio = getattr(self, name) / self.dt
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
@@ -276,9 +287,13 @@ class Scenario(BaseModel):
         if self.initial.position[2] < 0.0:
             raise ValueError("initial.position: the vehicle cannot start below the ground (z < 0)")
         try:
-            self.params.replace(**self.controller.nominal)
+            nominal = self.params.replace(**self.controller.nominal)
         except ParamsError as exc:
             raise ValueError(f"controller.nominal: {exc}") from None
+        if self.antiswing.enabled and not nominal.g > 0.0:
+            raise ValueError(
+                "antiswing: needs gravity (g > 0): its delay is a fraction of the pendulum period"
+            )
         if self.report.thesis_figures:
             from slung.plots import ANALYSIS_FIGURES, COMPARE_FIGURES, FIGURES
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Callable
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -18,17 +19,30 @@ from slung.control.flc import FLCController
 from slung.control.hover import HoverController
 from slung.control.nnflc import NNFLCController
 from slung.control.relaxed_hover import RelaxedHoverController
-from slung.engine import ES_DONE, ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, NES, NSCRATCH, run_loop
+from slung.engine import (
+    ES_DONE,
+    ES_K,
+    ES_LIM_N,
+    ES_NLOG,
+    ES_ON_GROUND,
+    ES_SAT_MAX,
+    ES_SAT_N,
+    ES_STATUS,
+    ES_TRK_MAX,
+    NES,
+    NSCRATCH,
+    run_loop,
+)
 from slung.metrics import compute_metrics
 from slung.plant import layout as ix
 from slung.plant.load import to_hook_angles
 from slung.plant.model import params_array
 from slung.result import UNITS, Result
-from slung.scenario import Scenario, ScenarioError, load
+from slung.scenario import Limits, Scenario, ScenarioError, load
 from slung.status import SimStatus
 from slung.trajectory import REF_NAMES, Reference
 
-__all__ = ["build_controller", "build_reference", "initial_state", "simulate"]
+__all__ = ["build_controller", "build_reference", "initial_state", "simulate", "task_verdict"]
 
 
 def _version() -> str:
@@ -50,6 +64,12 @@ def initial_state(sc: Scenario) -> np.ndarray:
 def build_controller(sc: Scenario) -> Controller:
     """The scenario's controller, on the controller's nominal parameters."""
     spec = sc.controller
+    if not sc.nominal_params.g > 0.0:
+        raise ScenarioError(
+            f"controller: the built-in '{spec.kind}' controller needs gravity (g > 0): it steers by "
+            "tilting the thrust that carries the weight; without gravity pass a controller of your "
+            "own (simulate(..., controller=...))"
+        )
     if spec.kind == "hover":
         return HoverController(sc.nominal_params, spec.gains)
     if spec.kind == "flc":
@@ -76,6 +96,38 @@ def build_controller(sc: Scenario) -> Controller:
 def build_reference(sc: Scenario) -> Reference:
     """The scenario's reference trajectory."""
     return sc.trajectory.build(sc.duration)
+
+
+LOG_FLOATS = 1 + ix.NX + 4 + 4 + 3 + 12 + NAUX + 2
+"""float64 values logged per sample (time, state, inputs, thrusts, load force, reference,
+controller outputs, anti-swing corrections)."""
+
+
+def _available_memory() -> int:
+    """Bytes of memory available to this process now (MemAvailable; physical memory elsewhere)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    try:  # pragma: no cover - not Linux
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return 2**63
+
+
+def _check_log_memory(sc: Scenario, n_log: int) -> None:
+    """Refuse a run whose logs (plus the result built from them, about 3x) cannot fit."""
+    need = 3 * n_log * LOG_FLOATS * 8
+    have = _available_memory()
+    if need > have:
+        raise ScenarioError(
+            f"duration: {sc.duration:g} s logged every {sc.log_period:g} s needs about "
+            f"{need / 2**30:.3g} GiB of memory, more than the {have / 2**30:.3g} GiB available; "
+            "shorten duration or raise log_period"
+        )
 
 
 def _check_initial(x0: np.ndarray, sc: Scenario) -> None:
@@ -125,6 +177,7 @@ def simulate(
     ctrl_every = round(sc.control_period / dt)
     log_every = round(sc.log_period / dt)
     n_log = n_steps // log_every + 2
+    _check_log_memory(sc, n_log)
     kind = int(getattr(ctrl, "kind", EXTERNAL))
     c = ctrl.parameters() if kind >= 0 else np.zeros(0)
     cstate = np.ascontiguousarray(ctrl.init(sc.nominal_params), dtype=float)
@@ -136,7 +189,7 @@ def simulate(
         [
             lim_spec.att_max, lim_spec.cable_max, lim_spec.land_vz, lim_spec.land_vh,
             lim_spec.land_tilt, lim_spec.bound, 1.0 if lim_spec.ground else 0.0,
-            lim_spec.load_set_down_vz,
+            lim_spec.load_set_down_vz, lim_spec.track_max,
         ]
     )  # fmt: skip
     es = np.zeros(NES)
@@ -180,7 +233,27 @@ def simulate(
     status = SimStatus(int(es[ES_STATUS]))
     if hasattr(ctrl, "explain"):  # a controller may know better why a run was lost
         status = ctrl.explain(status, float(logs[0][n - 1]), logs[0][:n], logs[6][:n])
-    return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()), ref.dwells)
+    counters = {
+        "time_at_thrust_limit": es[ES_LIM_N] * dt,
+        "time_saturated": es[ES_SAT_N] * dt,
+        "saturation_longest": es[ES_SAT_MAX] * dt,
+        "off_track_longest": es[ES_TRK_MAX] * dt,
+    }
+    status = task_verdict(status, counters, lim_spec)
+    return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()), ref.dwells, counters)
+
+
+def task_verdict(status: SimStatus, counters: dict[str, float], limits: Limits) -> SimStatus:
+    """An ending that went as planned fails its task when the vehicle was off its reference
+    longer than ``limits.track_time`` (TRACKING_LOST) or the command could not be delivered
+    for longer than ``limits.saturation_time`` in a row (SATURATED)."""
+    if not status.ok:
+        return status
+    if counters["off_track_longest"] > limits.track_time:
+        return SimStatus.TRACKING_LOST
+    if counters["saturation_longest"] > limits.saturation_time:
+        return SimStatus.SATURATED
+    return status
 
 
 def _to_result(
@@ -190,6 +263,7 @@ def _to_result(
     logs: tuple[np.ndarray, ...],
     aux_names: tuple[str, ...],
     dwells: tuple[tuple[float, float], ...],
+    counters: dict[str, float],
 ) -> Result:
     t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log = (a[:n] for a in logs)
     data: dict[str, np.ndarray] = {}
@@ -224,6 +298,6 @@ def _to_result(
             "dwells": json.dumps([list(d) for d in dwells]),
         },
     )
-    m = compute_metrics(ds, sc.params.thrust_max, sc.params.load_attached, dwells)
+    m = compute_metrics(ds, sc.params, dwells, counters)
     ds.attrs["metrics"] = json.dumps(m)
     return Result(ds)

@@ -22,6 +22,8 @@ class SimStatus(IntEnum):
     FAULT_UNRECOVERABLE = 9
     LOST_BEFORE_DETECTION = 10
     THRUST_INFEASIBLE = 11
+    TRACKING_LOST = 12
+    SATURATED = 13
 
     def __str__(self) -> str:  # IntEnum would print the number
         return self.name
@@ -33,7 +35,8 @@ class SimStatus(IntEnum):
 
     @property
     def ok(self) -> bool:
-        """True for a run that ended as planned (completed, landed, load set down)."""
+        """True for a run whose task succeeded: it completed, landed or set its load down, and
+        neither lost its reference (TRACKING_LOST) nor ran out of thrust authority (SATURATED)."""
         return self in (SimStatus.COMPLETED, SimStatus.LANDED, SimStatus.LOAD_SET_DOWN)
 
 
@@ -55,8 +58,8 @@ _MESSAGES = {
     SimStatus.ATTITUDE_LIMIT: "Roll or pitch exceeded the attitude limit: the vehicle lost control.",
     SimStatus.CABLE_LIMIT: "A load angle exceeded the cable-angle limit: the load swung out of bounds.",
     SimStatus.LOAD_SET_DOWN: (
-        "The slung load was set down on the ground gently (under 0.5 m/s); the model has no "
-        "slack cable, so the run stops here."
+        "The slung load was set down on the ground gently (slower than limits.load_set_down_vz); "
+        "the model has no slack cable, so the run stops here."
     ),
     SimStatus.FAULT_UNRECOVERABLE: (
         "After the rotor failure the fault-tolerant controller needed negative roll torque, "
@@ -70,6 +73,16 @@ _MESSAGES = {
     SimStatus.THRUST_INFEASIBLE: (
         "After the rotor failure the two rotors beside the dead one must carry the whole weight, "
         "and at thrust_max they cannot: the vehicle could not stay up (raise thrust_max)."
+    ),
+    SimStatus.TRACKING_LOST: (
+        "The vehicle stayed farther from its reference than limits.track_max for longer than "
+        "limits.track_time: it did not fly its task (the run went on to the end; see the "
+        "metrics and the saturation figures for why)."
+    ),
+    SimStatus.SATURATED: (
+        "The run ended as planned, but the mixer could not deliver the controller's command "
+        "for longer than limits.saturation_time in a row (rotors at a thrust limit, yaw given "
+        "up): the controller had no authority left. Raise thrust_max or use gentler gains."
     ),
     SimStatus.GROUNDED: (
         "The vehicle sank to the ground and touched down slowly while its reference was still "

@@ -87,9 +87,11 @@ class AntiSwing:
         return round(tau * self.nominal.T_L / self.control_period) * self.control_period
 
     def parameters(self) -> np.ndarray:
+        a = np.zeros(NAP)
+        if not self.spec.enabled:
+            return a  # off: the kernel returns at once
         k_x, k_y, tau, vel = self.spec.resolved()
         nd = round(tau * self.nominal.T_L / self.control_period)
-        a = np.zeros(NAP)
         a[A_ON] = 1.0 if self.spec.enabled else 0.0
         a[A_KX] = k_x * self.nominal.L
         a[A_KY] = k_y * self.nominal.L

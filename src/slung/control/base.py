@@ -29,7 +29,7 @@ __all__ = ["EXTERNAL", "NAUX", "Controller", "controller_step"]
 EXTERNAL = -1
 """``kind`` of a controller sampled from Python."""
 
-NAUX = 16
+NAUX = 20
 """Auxiliary controller outputs logged each sample (e.g. phi_d, theta_d)."""
 
 

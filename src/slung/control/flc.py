@@ -17,8 +17,10 @@ W^T [I (W_dot v) - (I w) x (W v)] (a factorization with C_a eta_dot exact and M_
 physics.md U4), plus the rotational drag and the gyroscopic torque estimated from the previous
 command's rotor speeds (eqs 4.12-4.13, sign per U5). The z part uses M and k_t, and
 u = nu_z / (c_phi c_theta) (U3). phi_d and theta_d pass through a critically damped
-second-order command filter (exactly discretized) that also supplies their first and second
-derivatives; psi_d and its derivatives come from the reference.
+second-order command filter (rate- and acceleration-limited, semi-implicit Euler) that also
+supplies their first and second derivatives; the yaw reference passes through the same filter
+with the yaw limits (a product departure: the thesis feeds psi_d straight in, and a large yaw
+step then saturates the rotors).
 
 The controller uses its own nominal copy of the parameters. All memory (filter states,
 previous thrusts) is in its explicit state array.
@@ -37,7 +39,16 @@ from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import SPIN, mixer_matrix
 
-__all__ = ["FLCController", "FLCGains", "command_filter", "euler_rates", "flc_step", "outer_loop"]
+__all__ = [
+    "FLCController",
+    "FLCGains",
+    "command_filter",
+    "euler_rates",
+    "flc_step",
+    "outer_loop",
+    "rate_limited_filter",
+    "yaw_filter",
+]
 
 # parameter array layout
 (F_M, F_G, F_IXX, F_IYY, F_IZZ, F_KT, F_KR, F_IR, F_B, F_TMAX) = range(10)
@@ -46,12 +57,18 @@ F_SPIN = 26  # 4 entries
 (F_LAM, F_KV) = (30, 34)  # 4 entries each: phi, theta, psi, z
 (F_KPO, F_KDO, F_TILT, F_UFLOOR, F_EXACT, F_SIGN) = range(38, 44)
 (F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS, F_MASSFREE) = range(44, 51)
-NCP_FLC = 51
+(F_YRATE, F_YACC) = (51, 52)
+NCP_FLC = 53
+
+YAW_AUTHORITY_SHARE = 0.4
+"""Share of the hover yaw torque d M g that the yaw reference's acceleration may ask for by
+default; the rest is left to the yaw feedback and the rotational drag (docs/controllers.md)."""
 
 # state layout
 S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = range(5)
 S_TPREV = 5  # 4 entries
-NS_FLC = 9
+S_PSIF, S_DPSIF = 9, 10
+NS_FLC = 11
 
 
 class FLCGains(BaseModel):
@@ -83,6 +100,15 @@ class FLCGains(BaseModel):
     tilt_rate_max: float = Field(1.0, gt=0, description="rate limit of the filtered phi_d, theta_d [rad/s]")
     tilt_acc_max: float = Field(
         1.2, gt=0, description="acceleration limit of the filtered phi_d, theta_d [rad/s^2]"
+    )
+    yaw_rate_max: float = Field(0.5, gt=0, description="rate limit of the filtered yaw reference [rad/s]")
+    yaw_acc_max: float | None = Field(
+        None,
+        gt=0,
+        description=(
+            "acceleration limit of the filtered yaw reference [rad/s^2]; default: 40 % of what "
+            "the rotors' yaw torque at hover can give, 0.4 d M g / Izz"
+        ),
     )
     mass_free_outer: bool = Field(
         False,
@@ -149,29 +175,45 @@ def outer_loop(c: np.ndarray, x: np.ndarray, ref: np.ndarray, u: float, nu_z: fl
 
 
 @njit(cache=True, error_model="numpy")
-def command_filter(c: np.ndarray, state: np.ndarray, i: int, cmd: float) -> tuple[float, float, float]:
-    """Command filter of a commanded angle: (value, rate, acceleration) [rad, rad/s, rad/s^2].
+def rate_limited_filter(
+    state: np.ndarray, i: int, cmd: float, w: float, rate_max: float, acc_max: float, ts: float, wrap: bool
+) -> tuple[float, float, float]:
+    """A commanded angle through the command filter: (value, rate, acceleration) [rad, rad/s, rad/s^2].
 
     In its linear range it is the critically damped v_dd + 2 w v_d + w^2 v = w^2 cmd; the rate
-    it aims for, (w / 2)(cmd - v), is capped by the rate limit and by the braking law
-    sqrt(2 a_max |cmd - v|), and the acceleration by a_max, so large commands are followed
-    without overshoot and within the vehicle's torque authority (docs/controllers.md).
-    state[i], state[i+1] hold value and rate; advanced by one control period.
+    it aims for, (w / 2)(cmd - v), is capped by ``rate_max`` and by the braking law
+    sqrt(2 acc_max |cmd - v|), and the acceleration by ``acc_max``, so large commands are
+    followed without overshoot and within the vehicle's torque authority (docs/controllers.md).
+    ``wrap``: the error cmd - v is wrapped to [-pi, pi) (yaw). state[i], state[i+1] hold value
+    and rate; advanced by one control period ts with semi-implicit Euler (rate first).
     """
-    w = c[F_WF]
     v = state[i]
     dv = state[i + 1]
-    acc = c[F_ACC]
     e = cmd - v
+    if wrap:
+        e = (e + math.pi) % (2.0 * math.pi) - math.pi
     target = 0.5 * w * e
-    brake = math.sqrt(2.0 * acc * abs(e))
-    limit = min(c[F_RATE], brake)
+    brake = math.sqrt(2.0 * acc_max * abs(e))
+    limit = min(rate_max, brake)
     target = max(-limit, min(limit, target))
-    ddv = max(-acc, min(acc, 2.0 * w * (target - dv)))
-    ts = c[F_TS]
+    ddv = max(-acc_max, min(acc_max, 2.0 * w * (target - dv)))
     state[i + 1] = dv + ts * ddv
     state[i] = v + ts * state[i + 1]
     return v, dv, ddv
+
+
+@njit(cache=True, error_model="numpy")
+def command_filter(c: np.ndarray, state: np.ndarray, i: int, cmd: float) -> tuple[float, float, float]:
+    """:func:`rate_limited_filter` of phi_d or theta_d with the tilt limits of ``c``."""
+    return rate_limited_filter(state, i, cmd, c[F_WF], c[F_RATE], c[F_ACC], c[F_TS], False)
+
+
+@njit(cache=True, error_model="numpy")
+def yaw_filter(c: np.ndarray, state: np.ndarray, i: int, psi_ref: float) -> tuple[float, float, float]:
+    """The yaw reference through the command filter with the yaw limits (state[i], state[i+1]):
+    a yaw step is flown within the little yaw torque the rotors have (d = 0.011 m) instead of
+    saturating them."""
+    return rate_limited_filter(state, i, psi_ref, c[F_WF], c[F_YRATE], c[F_YACC], c[F_TS], True)
 
 
 @njit(cache=True, error_model="numpy")
@@ -314,11 +356,13 @@ def flc_step(
         state[S_INIT] = 1.0
         state[S_PHIF] = phi_d
         state[S_THF] = theta_d
+        state[S_PSIF] = x[ix.PSI]  # a yaw step from the initial heading is rate-limited too
     pf, dpf, ddpf = command_filter(c, state, S_PHIF, phi_d)
     tf, dtf, ddtf = command_filter(c, state, S_THF, theta_d)
+    psf, dpsf, ddpsf = yaw_filter(c, state, S_PSIF, ref[3])
     h = gyro_momentum(c, state)
     tau0, tau1, tau2 = attitude_torque(
-        c, x, pf, tf, ref[3], dpf, dtf, ref[7], ddpf, ddtf, ref[11], h, sign, 0.0, 0.0, 0.0
+        c, x, pf, tf, psf, dpf, dtf, dpsf, ddpf, ddtf, ddpsf, h, sign, 0.0, 0.0, 0.0
     )
     cmd[0] = u
     cmd[1] = tau0
@@ -348,6 +392,11 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
     c[F_WF], c[F_RATE], c[F_ACC] = gains.filter_omega, gains.tilt_rate_max, gains.tilt_acc_max
     c[F_TS] = control_period
     c[F_MASSFREE] = 1.0 if gains.mass_free_outer else 0.0
+    c[F_YRATE] = gains.yaw_rate_max
+    yaw_acc = gains.yaw_acc_max
+    if yaw_acc is None:  # of the yaw torque at hover, d (T1 + T3 - T2 - T4) at most d M g, 40 %
+        yaw_acc = YAW_AUTHORITY_SHARE * nominal.d * nominal.total_mass * nominal.g / nominal.Izz
+    c[F_YACC] = yaw_acc
     return c
 
 

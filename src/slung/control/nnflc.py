@@ -43,9 +43,9 @@ N_OUT = 4
 (N_L, N_F, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = range(flc.NCP_FLC, flc.NCP_FLC + 9)
 NCP_NN = flc.NCP_FLC + 9
 
-# state layout
-S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF, S_UPREV = range(6)
-S_V = 6
+# state layout: filters (tilt, yaw), previous thrust and nu_z, then the network
+S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF, S_UPREV, S_PSIF, S_DPSIF, S_NUZPREV = range(9)
+S_V = 9
 
 
 def state_size(L: int) -> int:
@@ -68,7 +68,7 @@ class NNGains(BaseModel):
     learning: bool = Field(True, description="tune the weights online (off: frozen at init)")
     hover_feedforward: bool = Field(True, description="add the nominal hover thrust M g to nu_z")
     v_init: float = Field(0.1, ge=0, description="V(0) entries uniform in [-v_init, v_init]")
-    seed: int = Field(0, description="seed of V(0) (W(0) = 0)")
+    seed: int = Field(0, ge=0, description="seed of V(0) (W(0) = 0), a non-negative integer")
 
 
 class NNFLCGains(FLCGains):
@@ -88,7 +88,8 @@ def nnflc_step(
     aux: np.ndarray,
 ) -> None:  # fmt: skip
     """One NN-FLC sample. aux: phi_d, theta_d, |W|, |V|, nn_phi, nn_theta, nn_psi, nn_z,
-    then the filtered phi_d, theta_d with their rates and accelerations."""
+    then the filtered phi_d, theta_d with their rates and accelerations, then the filtered yaw
+    reference with its rate and acceleration."""
     L = int(c[N_L])
     iv = S_V
     iw = iv + N_IN * L
@@ -106,40 +107,46 @@ def nnflc_step(
     gam = s[igam : igam + N_OUT]
 
     sign = c[F_SIGN]
-    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], 0.0)
+    # the thrust and its vertical part nu_z are known only after the network's pass: the outer
+    # loop uses the previous sample's (the exact tilt form needs nu_z, C3)
+    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV])
     if s[S_INIT] == 0.0:
         s[S_INIT] = 1.0
         s[S_PHIF] = phi_d
         s[S_THF] = theta_d
+        s[S_PSIF] = x[ix.PSI]
     pf, dpf, ddpf = flc.command_filter(c, s, S_PHIF, phi_d)
     tf, dtf, ddtf = flc.command_filter(c, s, S_THF, theta_d)
+    psf, dpsf, ddpsf = flc.yaw_filter(c, s, S_PSIF, ref[3])
 
     phi = x[ix.PHI]
     theta = x[ix.THETA]
     sph, cph, sth, cth, rates0, rates1, rates2 = flc.euler_rates(x)  # eqs 3.12-3.14
     tth = sth / cth
-    epsi = ref[3] - x[ix.PSI]
+    epsi = psf - x[ix.PSI]
     epsi = (epsi + math.pi) % (2.0 * math.pi) - math.pi
     # network input (eq. 4.23): e, e_dot, x_ad, x_ad_dot, x_ad_dd, 1  with e = x_ad - x_a (C1)
     xin[0] = sign * (pf - phi)
     xin[1] = sign * (tf - theta)
     xin[2] = sign * epsi
-    xin[3] = sign * (ref[2] - x[ix.Z])
+    # Lambda e_z is a velocity demand limited to vz_max, as in the FLC (identical for small errors)
+    lim_z = c[flc.F_VZMAX] / c[F_LAM + 3]
+    xin[3] = sign * max(-lim_z, min(lim_z, ref[2] - x[ix.Z]))
     xin[4] = sign * (dpf - rates0)
     xin[5] = sign * (dtf - rates1)
-    xin[6] = sign * (ref[7] - rates2)
+    xin[6] = sign * (dpsf - rates2)
     xin[7] = sign * (ref[6] - x[ix.VZ])
     xin[8] = pf
     xin[9] = tf
-    xin[10] = ref[3]
+    xin[10] = psf
     xin[11] = ref[2]
     xin[12] = dpf
     xin[13] = dtf
-    xin[14] = ref[7]
+    xin[14] = dpsf
     xin[15] = ref[6]
     xin[16] = ddpf
     xin[17] = ddtf
-    xin[18] = ref[11]
+    xin[18] = ddpsf
     xin[19] = ref[10]
     xin[20] = 1.0
     for ch in range(N_OUT):
@@ -165,6 +172,7 @@ def nnflc_step(
     cmd[2] = sph * tth * nu0 + cph * nu1 + sph / cth * nu2
     cmd[3] = cph * tth * nu0 - sph * nu1 + cph / cth * nu2
     s[S_UPREV] = cmd[0]
+    s[S_NUZPREV] = nu_z
     if c[N_LEARN] != 0.0:
         wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_F], c[N_GG], c[N_KAPPA],
                         c[N_PLAIN] != 0.0, c[flc.F_TS], tmp)  # fmt: skip
@@ -185,6 +193,9 @@ def nnflc_step(
     aux[11] = dtf
     aux[12] = ddpf
     aux[13] = ddtf
+    aux[14] = psf
+    aux[15] = dpsf
+    aux[16] = ddpsf
 
 
 class NNFLCController(KernelController):
@@ -193,7 +204,7 @@ class NNFLCController(KernelController):
     kind = 2
     aux_names = (
         "phi_d", "theta_d", "W_norm", "V_norm", "nn_phi", "nn_theta", "nn_psi", "nn_z",
-        "phi_f", "theta_f", "dphi_f", "dtheta_f", "ddphi_f", "ddtheta_f",
+        "phi_f", "theta_f", "dphi_f", "dtheta_f", "ddphi_f", "ddtheta_f", "psi_f", "dpsi_f", "ddpsi_f",
     )  # fmt: skip
 
     def __init__(self, nominal: Params, gains: NNFLCGains | None = None, control_period: float = 1e-3):
@@ -234,9 +245,9 @@ def inner_dynamics(result, params: Params, Lambda: tuple[float, ...]) -> np.ndar
     rates = np.stack(
         [w[:, 0] + (w[:, 1] * sph + w[:, 2] * cph) * sth / cth, w[:, 1] * cph - w[:, 2] * sph,
          (w[:, 1] * sph + w[:, 2] * cph) / cth], axis=1)  # fmt: skip
-    eta_d = np.stack([result["phi_f"], result["theta_f"], result["psi_ref"]], axis=1)
-    deta_d = np.stack([result["dphi_f"], result["dtheta_f"], result["dpsi_ref"]], axis=1)
-    ddeta_d = np.stack([result["ddphi_f"], result["ddtheta_f"], result["ddpsi_ref"]], axis=1)
+    eta_d = np.stack([result["phi_f"], result["theta_f"], result["psi_f"]], axis=1)
+    deta_d = np.stack([result["dphi_f"], result["dtheta_f"], result["dpsi_f"]], axis=1)
+    ddeta_d = np.stack([result["ddphi_f"], result["ddtheta_f"], result["ddpsi_f"]], axis=1)
     eta = np.stack([phi, theta, psi], axis=1)
     e = eta_d - eta
     e[:, 2] = (e[:, 2] + np.pi) % (2 * np.pi) - np.pi

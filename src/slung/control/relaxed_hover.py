@@ -281,6 +281,11 @@ class RelaxedHoverController(KernelController):
         detection_delay: float = 0.0,
     ) -> None:
         _pair(dead_rotor)
+        if not nominal.k_r > 0.0:
+            raise ValueError(
+                "relaxed hover: needs rotational drag (params.k_r > 0): the spin settles where "
+                "k_r r balances the yaw torque of the two working rotors"
+            )
         self.nominal = nominal
         self.flc_gains = flc_gains or FLCGains()
         self.gains = gains or RelaxedGains()
@@ -295,15 +300,26 @@ class RelaxedHoverController(KernelController):
                 "relaxed hover: the spinning vehicle is not controllable with these parameters "
                 "(the reduced attitude cannot be steered by tau_q alone)"
             )
+        self._schedule = self._gain_schedule()
 
     def gain_schedule(self) -> tuple[np.ndarray, np.ndarray]:
         """(spin-rate grid [rad/s], LQR gains (N_GRID, 4)) at the equilibrium's rotor momentum."""
+        return self._schedule
+
+    def _gain_schedule(self) -> tuple[np.ndarray, np.ndarray]:
         g = self.gains
         grid = np.linspace(0.0, g.r_grid_max, N_GRID)
         Q = np.diag([g.q_axis, g.q_axis, g.q_rate, g.q_rate])
-        gains = np.array(
-            [lqr_gain(*linearization(self.nominal, r, self.equilibrium.h), Q, g.r_torque) for r in grid]
-        )
+        gains = np.empty((N_GRID, 4))
+        for i, r in enumerate(grid):
+            try:
+                gains[i] = lqr_gain(*linearization(self.nominal, r, self.equilibrium.h), Q, g.r_torque)
+            except (ValueError, np.linalg.LinAlgError):
+                raise ValueError(
+                    f"relaxed hover: no stabilising LQR gain at spin rate {r:.3g} rad/s of the gain "
+                    f"schedule (rotor momentum h = {self.equilibrium.h:.3g} kg m^2/s): the reduced "
+                    "attitude is not controllable there; the product's gains need params.I_r > 0"
+                ) from None
         return grid, gains
 
     def parameters(self) -> np.ndarray:

@@ -75,14 +75,27 @@ def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: Params | np.ndarray
     x: state (STATE_NAMES), u: (u [N], tau_p, tau_q, tau_r [N m]), params: ``Params`` or an
     array from :func:`params_array` (faster when called in a loop).
     """
-    p = params_array(params) if isinstance(params, Params) else params
+    p = _p(params)
     out = np.empty(ix.NX)
     deriv(float(t), _as_state(x), _as_input(u), p, out)
     return out
 
 
 def _p(params: Params | np.ndarray) -> np.ndarray:
-    return params_array(params) if isinstance(params, Params) else params
+    """The kernels' parameter array from a Params or an array already built."""
+    if isinstance(params, Params):
+        return params_array(params)
+    if isinstance(params, np.ndarray) and params.dtype == np.float64 and params.shape == (ix.NP,):
+        return params
+    raise TypeError(
+        "params must be a slung.Params or the float64 array of slung.plant.params_array(Params) "
+        f"with {ix.NP} entries, not {type(params).__name__}"
+        + (
+            " (python-control passes its params dict: wrap dynamics in a function that ignores it)"
+            if isinstance(params, dict)
+            else ""
+        )
+    )
 
 
 def load_position(x: np.ndarray, params: Params | np.ndarray) -> np.ndarray:

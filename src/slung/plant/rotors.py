@@ -17,6 +17,7 @@ from numba import njit
 from slung.plant.layout import P_B, P_GAMMA, P_GINV, P_IR, P_SPIN, P_TLO, P_TMAX
 
 __all__ = [
+    "CLIP_TOL",
     "SPIN",
     "mix",
     "mixer_matrix",
@@ -25,6 +26,10 @@ __all__ = [
     "rotor_speeds",
     "unmix",
 ]
+
+CLIP_TOL = 1e-9
+"""A thrust demand beyond a limit by less than this fraction of thrust_max is rounding, not
+saturation (it is clipped, but not counted)."""
 
 SPIN = np.array([-1.0, 1.0, -1.0, 1.0])
 """Spin sense s_i of rotors 1..4: +1 spins about +z_B (physics.md U5)."""
@@ -62,24 +67,55 @@ def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> None:
-    """thrusts[:] = Gamma^-1 @ cmd, each clipped to [T_lo_i, thrust_max]; failed rotors give 0.
+def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> int:
+    """thrusts[:] = Gamma^-1 @ cmd within the limits [T_lo_i, thrust_max]; failed rotors give 0.
 
-    T_lo_i is 0, or -thrust_reverse_max for a reversible rotor.
+    T_lo_i is 0, or -thrust_reverse_max for a reversible rotor. With all four rotors working,
+    yaw torque is given up first (desaturation, as flight stacks such as PX4 do): tau_r is
+    scaled down until no rotor is pushed past a limit by it, so that the collective thrust and
+    the roll and pitch torques are delivered whenever they are feasible without yaw; what is
+    still out of range is then clipped. After a rotor failure the command is clipped as it is
+    (the fault-tolerant laws allocate around the dead rotor themselves).
+    Returns 1 when the command could not be delivered as asked (yaw reduced or a working
+    rotor clipped by more than ``CLIP_TOL`` thrust_max: rounding is not saturation), else 0.
     """
     tmax = p[P_TMAX]
+    tol = CLIP_TOL * tmax
+    healthy = True
     for i in range(4):
-        s = 0.0
-        for j in range(4):
-            s += p[P_GINV + 4 * i + j] * cmd[j]
+        if failed[i] != 0.0:
+            healthy = False
+    scale = 1.0  # fraction of the yaw torque delivered
+    if healthy:
+        for i in range(4):
+            t0 = p[P_GINV + 4 * i] * cmd[0] + p[P_GINV + 4 * i + 1] * cmd[1] + p[P_GINV + 4 * i + 2] * cmd[2]
+            gy = p[P_GINV + 4 * i + 3] * cmd[3]
+            lo = p[P_TLO + i]
+            if gy > 0.0 and t0 + gy > tmax + tol:
+                scale = min(scale, max(0.0, (tmax - t0) / gy))
+            elif gy < 0.0 and t0 + gy < lo - tol:
+                scale = min(scale, max(0.0, (lo - t0) / gy))
+    clipped = 1 if scale < 1.0 else 0
+    for i in range(4):
+        s = (
+            p[P_GINV + 4 * i] * cmd[0]
+            + p[P_GINV + 4 * i + 1] * cmd[1]
+            + p[P_GINV + 4 * i + 2] * cmd[2]
+            + p[P_GINV + 4 * i + 3] * cmd[3] * scale
+        )
         lo = p[P_TLO + i]
         if failed[i] != 0.0:
             s = 0.0
         elif s < lo:
+            if s < lo - tol:
+                clipped = 1
             s = lo
         elif s > tmax:
+            if s > tmax + tol:
+                clipped = 1
             s = tmax
         thrusts[i] = s
+    return clipped
 
 
 @njit(cache=True, error_model="numpy")
