@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -74,6 +75,62 @@ def test_bad_scenario_is_one_line_error_and_writes_nothing(tmp_path, text, needl
     assert needle in res.output
     assert res.output.strip().count("\n") == 0 and "Traceback" not in res.output
     assert not out.exists()
+
+
+def _relaxed(change: str) -> str:
+    from importlib import resources
+
+    text = resources.files("slung.scenarios").joinpath("fault-square-unidirectional.toml").read_text()
+    return text.replace("[params]", f"[params]\n{change}", 1)
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("duration = 0.0004\n", "duration: must be at least one step"),
+        ("duration = 5.0\n[params]\ng = 0.0\n[controller]\nkind = 'flc'\n", "needs gravity (g > 0)"),
+        ("duration = 5.0\n[params]\ng = 0.0\n[antiswing]\nenabled = true\n", "antiswing: needs gravity"),
+        ("duration = 5.0\n[controller]\nkind = 'nnflc'\n[controller.gains.nn]\nseed = -1\n", "seed"),
+        (_relaxed("k_r = 0.0"), "needs rotational drag (params.k_r > 0)"),
+        (_relaxed("I_r = 0.0"), "no stabilising LQR gain"),
+        ("duration = 1e9\n[initial]\nposition = [0.0, 0.0, 5.0]\n", "shorten duration or raise log_period"),
+    ],
+)
+def test_inputs_that_once_hung_or_traced_back_are_one_line_errors(tmp_path, text, needle):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    out = tmp_path / "out"
+    res = runner.invoke(app, ["run", str(bad), "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    assert needle in res.output
+    assert res.output.strip().count("\n") == 0 and "Traceback" not in res.output
+    assert not out.exists()
+
+
+def test_zero_gravity_runs_with_a_controller_of_ones_own():
+    """g = 0 is a legitimate plant (docs/design.md): with an external controller it runs."""
+
+    class Idle:
+        def init(self, params):
+            return np.zeros(0)
+
+        def step(self, state, t, x, ref):
+            return state, np.zeros(4)
+
+    sc = slung.Scenario.from_dict(
+        {"duration": 1.0, "params": {"g": 0.0, "load_attached": False},
+         "initial": {"position": [0, 0, 5], "velocity": [1, 0, 0]}}
+    )  # fmt: skip
+    r = slung.simulate(sc, controller=Idle())
+    assert r.status is slung.SimStatus.COMPLETED
+    assert r["z"][-1] == 5.0  # nothing pulls it down
+    tau = r.params.m / r.params.k_t  # linear drag only: x = v0 tau (1 - exp(-t / tau))
+    assert r["x"][-1] == pytest.approx(tau * (1.0 - np.exp(-1.0 / tau)), rel=1e-9)
+
+
+def test_dynamics_with_a_dict_for_params_is_a_clear_type_error():
+    with pytest.raises(TypeError, match=r"params must be a slung\.Params"):
+        slung.plant.dynamics(0.0, np.zeros(16), np.zeros(4), {})
 
 
 def test_unknown_scenario_name_is_one_line_error(tmp_path):
