@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -39,15 +40,28 @@ def test_plot_rewrites_figures(tmp_path):
 
 
 def test_reproduce_writes_report(tmp_path):
+    from slung.report import thesis_scenarios
+    from slung.scenario import bundled, load
+
     res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     html = (tmp_path / "report.html").read_text()
-    for fig in ("5.1", "5.16", "5.41", "5.63"):
-        assert f"thesis Figs {fig}" in html or f", {fig}" in html
     assert "Departures from the thesis" in html and "data:image/png;base64" in html
     summary = json.loads((tmp_path / "metrics.json").read_text())
-    assert set(summary) >= {"square-flc", "eight-flc", "square-flc-load", "eight-flc-load"}
-    assert (tmp_path / "square-flc-load" / "load_angles.png").exists()
+    assert set(summary) == set(bundled())  # every bundled scenario, the thesis's with figures
+    # every figure the scenarios claim for the thesis is in the report, captioned with its numbers
+    numbers = set()
+    for name in thesis_scenarios():
+        for group, nums in load(name).report.thesis_figures.items():
+            assert (tmp_path / name / f"{group}.png").stat().st_size > 10_000, (name, group)
+            if nums:
+                assert f"{group} — thesis Figs {', '.join(nums)}" in html, (name, group)
+            numbers.update(nums)
+    assert {f"5.{i}" for i in range(1, 96)} <= numbers  # all of chapter 5
+    assert summary["square-flc-load"]["swing_qs_rms"] > 0.0 and "after-stop residual" in html
+    # the committed results table is what the code produces: README and docs quote it
+    committed = (Path(__file__).parents[1] / "docs" / "results.md").read_text()
+    assert (tmp_path / "results.md").read_text() == committed, "docs/results.md is stale: copy it"
 
 
 def test_scenarios_lists_bundled_with_descriptions():

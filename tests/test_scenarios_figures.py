@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 import slung
+from golden import GOLDEN, snapshot
 from slung.plots import (
     ANALYSIS_FIGURES,
     COMPARE_FIGURES,
@@ -14,6 +17,8 @@ from slung.plots import (
     save_figures,
 )
 from slung.scenario import bundled, describe_bundled, load
+
+GOLDEN_DATA = json.loads(GOLDEN.read_text())
 
 
 @pytest.mark.parametrize("name", bundled())
@@ -33,17 +38,11 @@ def test_bundled_scenario_runs(name):
         assert group in FIGURES or group in COMPARE_FIGURES or group in ANALYSIS_FIGURES
     for other in sc.report.compare:
         assert other in bundled()
-
-
-def test_thesis_reproduction_covers_the_chapter_5_figures():
-    numbers = set()
-    for name in bundled():
-        sc = load(name)
-        if sc.report.thesis:
-            for nums in sc.report.thesis_figures.values():
-                numbers.update(nums)
-    wanted = {f"5.{i}" for i in range(1, 96)}  # every figure of chapter 5
-    assert wanted <= numbers
+    expected = GOLDEN_DATA[name]  # a refactor keeps every bundled result to 1e-9
+    got = snapshot(r)
+    assert got["status"] == expected["status"]
+    assert got["final_state"] == pytest.approx(expected["final_state"], rel=1e-9, abs=1e-9)
+    assert got["metrics"] == pytest.approx(expected["metrics"], rel=1e-9, abs=1e-12)
 
 
 def test_every_figure_function_writes_a_file(tmp_path):

@@ -114,21 +114,27 @@ def plot(
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="report folder")] = Path("report"),
 ) -> None:
-    """Run every thesis scenario: figures, metrics.json and report.html."""
+    """Run every thesis scenario (figures) and every other bundled one (metrics): report.html,
+    metrics.json and results.md."""
     from slung.report import reproduce as run_all
     from slung.report import thesis_scenarios
+    from slung.scenario import bundled
 
     names = thesis_scenarios()
+    total = len(bundled())
     t0 = time.perf_counter()
     with _progress() as bar:
         done = {"n": -1}
 
         def start(name: str) -> None:
             done["n"] += 1
-            bar.update(description=f"{name} ({done['n'] + 1}/{len(names)})", completed=0.0)
+            bar.update(description=f"{name} ({done['n'] + 1}/{total})", completed=0.0)
 
         path = run_all(out, names, on_start=start, progress=lambda f: bar.update(completed=f))
-    typer.echo(f"{len(names)} scenarios in {time.perf_counter() - t0:.1f} s; report: {path}")
+    typer.echo(
+        f"{len(names)} thesis scenarios with figures and {total - len(names)} more in "
+        f"{time.perf_counter() - t0:.1f} s; report: {path}"
+    )
 
 
 @app.command()

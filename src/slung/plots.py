@@ -134,10 +134,20 @@ def position(result: Result) -> Figure:
 
 
 def load_angles(result: Result) -> Figure:
-    """Load swing angles phiL, thetaL, inertial and hook-frame (thesis Figs 5.43-5.44, ...)."""
-    fig, axes = _figure(2, 2.6)
+    """Load swing angles phiL, thetaL, inertial and hook-frame (thesis Figs 5.43-5.44, ...), and
+    the swing from the vertical against the quasi-static angle of the reference."""
+    from slung.metrics import quasi_static_angle, swing_angle
+
+    fig, axes = _figure(3, 2.4)
     t = result.time
-    for ax, name, label in zip(axes, ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
+    acc = np.stack([result[n] for n in ("ax_ref", "ay_ref", "az_ref")], axis=1)
+    vel = np.stack([result[n] for n in ("vx_ref", "vy_ref", "vz_ref")], axis=1)
+    axes[2].plot(t, np.degrees(swing_angle(result["phiL"], result["thetaL"])), color="C3", label="swing")
+    axes[2].plot(t, np.degrees(quasi_static_angle(acc, vel, result.params)), **_REF, label="quasi-static")
+    axes[2].set_ylabel("from vertical [deg]")
+    axes[2].grid(alpha=0.3)
+    axes[2].legend(loc="upper right", fontsize=8)
+    for ax, name, label in zip(axes[:2], ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
         ax.plot(t, np.degrees(result[name]), label=f"{label} (inertial)", color="C3")
         if f"{name}_H" in result.dataset:
             ax.plot(t, np.degrees(result[f"{name}_H"]), label=f"{label} (hook frame)", color="C1",
@@ -188,8 +198,9 @@ def yaw_rate(result: Result) -> Figure:
     axes[0].set_ylabel("yaw rate [rad/s]")
     axes[0].legend(loc="upper right", fontsize=8)
     axes[0].grid(alpha=0.3)
-    if "ftc_mode" in result.dataset:
-        axes[1].plot(t, result["ftc_mode"], color="C3")
+    for mode in ("ftc_mode", "relaxed_mode"):
+        if mode in result.dataset:
+            axes[1].plot(t, result[mode], color="C3")
     axes[1].set_ylabel("fault-tolerant mode")
     axes[1].set_xlabel("time [s]")
     axes[1].grid(alpha=0.3)
@@ -362,7 +373,7 @@ def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None =
         names = [n for n in names if n not in LOAD_FIGURES]
     if "W_norm" not in result.dataset:
         names = [n for n in names if n != "nn_weights"]
-    if "ftc_mode" not in result.dataset:
+    if "ftc_mode" not in result.dataset and "relaxed_mode" not in result.dataset:
         names = [n for n in names if n != "yaw_rate"]
     return [_save(FIGURES[name](result), out / f"{name}.png") for name in names]
 
