@@ -1,7 +1,8 @@
 """Python-level plant API over the numba kernels: derivative, load quantities, energy.
 
-``dynamics(t, x, u, params)`` follows python-control's argument order, so
-``control.nlsys(slung.plant.dynamics, ...)`` is a one-line adapter.
+``dynamics(t, x, u, params)`` follows python-control's argument order; python-control passes
+its own ``params`` dict, so wrap it (``lambda t, x, u, params: dynamics(t, x, u, P)``): a dict
+is refused with a TypeError that says so.
 """
 
 from __future__ import annotations
