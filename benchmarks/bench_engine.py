@@ -29,7 +29,7 @@ def marginal_us_per_step(slung, sc) -> tuple[float, float]:
     """(end-to-end us/step of ``simulate``, marginal us/step): the marginal cost is the
     difference between a run and one twice as long, so the fixed cost of building the
     result (xarray, metrics) cancels."""
-    from slung.scenario import Scenario
+    from slung.scenarios.schema import Scenario
 
     def timed(duration: float) -> float:
         data = sc.model_dump()
@@ -62,7 +62,7 @@ def first_call_compile_seconds() -> float:
 def warm_start_seconds() -> float:
     """Wall time of a second process (numba cache warm): import, simulate a 1 s hover."""
     code = (
-        "import slung; from slung.scenario import load, Scenario; "
+        "import slung; from slung.scenarios.schema import load, Scenario; "
         "d = load('hover').model_dump(); d['duration'] = 1.0; slung.simulate(Scenario.from_dict(d))"
     )
     subprocess.run([sys.executable, "-c", code], check=True)  # make sure the cache is warm
@@ -73,9 +73,9 @@ def warm_start_seconds() -> float:
 
 def main() -> None:
     import slung
-    from slung.engine import integrate_open_loop
     from slung.plant import hover_input, params_array
-    from slung.scenario import Scenario, load
+    from slung.scenarios.schema import Scenario, load
+    from slung.simulation.loop import integrate_open_loop
 
     params = slung.Params()
     p = params_array(params)

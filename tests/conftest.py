@@ -29,7 +29,7 @@ def random_state(rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
 def variant(name: str, **changes):
     """A bundled scenario with some tables changed: a table given with a ``kind`` replaces the
     scenario's, any other table is merged key by key, plain fields are replaced."""
-    from slung.scenario import Scenario, load
+    from slung.scenarios.schema import Scenario, load
 
     data = load(name).model_dump()
     for key, value in changes.items():

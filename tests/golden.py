@@ -27,7 +27,7 @@ def snapshot(result) -> dict:
 
 def main() -> None:
     import slung
-    from slung.scenario import bundled
+    from slung.scenarios.schema import bundled
 
     data = {name: snapshot(slung.simulate(name)) for name in bundled()}
     GOLDEN.write_text(json.dumps(data, indent=1) + "\n")

@@ -14,8 +14,8 @@ from slung.analysis import (
     pendulum_response,
     pendulum_root,
 )
-from slung.metrics import swing_angle
-from slung.scenario import load
+from slung.scenarios.schema import load
+from slung.simulation.metrics import swing_angle
 
 
 def _square(controller: str = "flc", **antiswing) -> slung.Result:

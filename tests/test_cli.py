@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 import slung
-from slung.cli import app
+from slung.interface.cli import app
 
 runner = CliRunner()
 
@@ -40,8 +40,8 @@ def test_plot_rewrites_figures(tmp_path):
 
 
 def test_reproduce_writes_report(tmp_path):
-    from slung.report import thesis_scenarios
-    from slung.scenario import bundled, load
+    from slung.interface.report import thesis_scenarios
+    from slung.scenarios.schema import bundled, load
 
     res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
@@ -94,7 +94,9 @@ def test_bad_scenario_is_one_line_error_and_writes_nothing(tmp_path, text, needl
 def _relaxed(change: str) -> str:
     from importlib import resources
 
-    text = resources.files("slung.scenarios").joinpath("fault-square-unidirectional.toml").read_text()
+    text = (
+        resources.files("slung.scenarios").joinpath("bundled", "fault-square-unidirectional.toml").read_text()
+    )
     return text.replace("[params]", f"[params]\n{change}", 1)
 
 
@@ -154,6 +156,6 @@ def test_unknown_scenario_name_is_one_line_error(tmp_path):
 
 
 def test_help_does_not_import_the_numerics():
-    code = "import sys, slung.cli; print('numba' in sys.modules, 'xarray' in sys.modules)"
+    code = "import sys, slung.interface.cli; print('numba' in sys.modules, 'xarray' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False False"

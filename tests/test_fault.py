@@ -9,9 +9,9 @@ import slung
 from conftest import variant
 from slung import Params, Scenario, SimStatus
 from slung.control.fault_tolerant import reduced_mixer
-from slung.engine import _load_vz
 from slung.plant import mix, params_array
-from slung.scenario import load
+from slung.scenarios.schema import load
+from slung.simulation.loop import _load_vz
 
 WAYPOINTS = [(10.0, 0.0, 9.0), (10.0, 10.0, 9.0), (0.0, 10.0, 9.0), (0.0, 0.0, 9.0)]
 

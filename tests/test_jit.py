@@ -14,7 +14,7 @@ SCRIPT = textwrap.dedent(
     import sys
     import numpy as np
     import slung
-    from slung.scenario import Scenario, load
+    from slung.scenarios.schema import Scenario, load
 
     data = load("hover").model_dump()
     data.update(duration=0.3, log_period=0.001)

@@ -11,7 +11,7 @@ import xarray as xr
 import slung
 from conftest import variant
 from slung import Params, SimStatus
-from slung.metrics import SETTLE_ANGLE, compute_metrics, quasi_static_angle
+from slung.simulation.metrics import SETTLE_ANGLE, compute_metrics, quasi_static_angle
 
 
 def test_quasi_static_angle_without_drag_is_the_tilt_of_the_specific_force():

@@ -9,8 +9,8 @@ import pytest
 
 import slung
 from slung import Scenario, SimStatus
-from slung.control.nnflc import inner_dynamics
-from slung.scenario import load
+from slung.analysis import inner_dynamics
+from slung.scenarios.schema import load
 
 LAP = 4 * (8.0 + 10.0)  # four legs with their dwells [s]
 TAKEOFF = 1.0 + 5.0 + 10.0

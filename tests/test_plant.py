@@ -11,7 +11,6 @@ from scipy.signal import find_peaks
 
 from conftest import no_drag, random_state
 from slung import Params
-from slung.engine import integrate_open_loop
 from slung.plant import (
     STATE_NAMES,
     dynamics,
@@ -25,6 +24,7 @@ from slung.plant import (
     rotor_momentum,
     unmix,
 )
+from slung.simulation.loop import integrate_open_loop
 
 
 def _params_of(case: dict) -> Params:

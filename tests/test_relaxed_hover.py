@@ -102,8 +102,8 @@ def test_midflight_failure_recovers_without_touching_the_ground():
 
 def test_with_the_load_sets_it_down():
     """Push-only rotors, load on: the route ends with the load set down gently at (0, 0)."""
-    from slung.engine import _load_vz
     from slung.plant import load_position, params_array
+    from slung.simulation.loop import _load_vz
 
     r = slung.simulate("fault-load-unidirectional")
     assert r.status is SimStatus.LOAD_SET_DOWN

@@ -8,7 +8,7 @@ import pytest
 
 import slung
 from golden import GOLDEN, snapshot
-from slung.plots import (
+from slung.interface.plots import (
     ANALYSIS_FIGURES,
     COMPARE_FIGURES,
     FIGURES,
@@ -16,7 +16,7 @@ from slung.plots import (
     save_comparisons,
     save_figures,
 )
-from slung.scenario import bundled, describe_bundled, load
+from slung.scenarios.schema import bundled, describe_bundled, load
 
 GOLDEN_DATA = json.loads(GOLDEN.read_text())
 

@@ -1,5 +1,7 @@
-"""The bundled scenarios (TOML files in this folder) and how to load them."""
+"""Scenarios: the TOML schema (``schema``, pydantic, unknown keys rejected) and the bundled
+files (``bundled/*.toml``); ``load(name_or_path)`` reads one. Sits above the controllers and
+trajectories (whose specs it assembles) and below the simulation layer that runs it."""
 
-from slung.scenario import Scenario, ScenarioError, bundled, describe_bundled, load
+from slung.scenarios.schema import Scenario, ScenarioError, bundled, describe_bundled, load
 
 __all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "load"]

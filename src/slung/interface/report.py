@@ -13,8 +13,7 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-from slung.metrics import format_metrics
-from slung.plots import (
+from slung.interface.plots import (
     ANALYSIS_FIGURES,
     COMPARE_FIGURES,
     FIGURES,
@@ -22,8 +21,9 @@ from slung.plots import (
     save_comparisons,
     save_figures,
 )
-from slung.result import Result
-from slung.scenario import Scenario, bundled, load
+from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
+from slung.simulation.metrics import format_metrics
+from slung.simulation.result import Result
 
 __all__ = ["DEPARTURES", "SUMMARY_COLUMNS", "reproduce", "results_markdown", "thesis_scenarios", "write_run"]
 
@@ -200,6 +200,11 @@ def reproduce(
     for sc in list(scenarios.values()):  # runs a comparison needs, even if not asked for
         for other in sc.report.compare:
             scenarios.setdefault(other, load(other))
+    known = set(FIGURES) | set(COMPARE_FIGURES) | set(ANALYSIS_FIGURES)
+    for sc in scenarios.values():
+        unknown = sorted(set(sc.report.thesis_figures) - known)
+        if unknown:
+            raise ScenarioError(f"{sc.name}: report.thesis_figures: unknown figure group(s) {unknown}")
     others = [n for n in bundled() if n not in names]
     for name in others:
         scenarios.setdefault(name, load(name))

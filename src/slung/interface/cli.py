@@ -52,7 +52,7 @@ def _progress() -> _LazyProgress:
 
 
 def _print_metrics(result) -> None:
-    from slung.metrics import format_metrics
+    from slung.simulation.metrics import format_metrics
 
     status = result.status
     colour = typer.colors.GREEN if status.ok else typer.colors.YELLOW
@@ -68,9 +68,9 @@ def run(
     figures: Annotated[bool, typer.Option(help="write the figures as PNG")] = True,
 ) -> None:
     """Run one scenario: DIR/result.nc, DIR/metrics.json and the figures."""
+    from slung.interface.report import write_run
     from slung.params import ParamsError
-    from slung.report import write_run
-    from slung.scenario import load
+    from slung.scenarios.schema import load
     from slung.simulation import simulate
 
     try:
@@ -98,8 +98,8 @@ def plot(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="folder (default: beside it)")] = None,
 ) -> None:
     """Write the figures of a saved result as PNG."""
-    from slung.plots import save_figures
-    from slung.result import load_result
+    from slung.interface.plots import save_figures
+    from slung.simulation.result import load_result
 
     try:
         result = load_result(result_file)
@@ -116,9 +116,9 @@ def reproduce(
 ) -> None:
     """Run every thesis scenario (figures) and every other bundled one (metrics): report.html,
     metrics.json and results.md."""
-    from slung.report import reproduce as run_all
-    from slung.report import thesis_scenarios
-    from slung.scenario import bundled
+    from slung.interface.report import reproduce as run_all
+    from slung.interface.report import thesis_scenarios
+    from slung.scenarios.schema import bundled
 
     names = thesis_scenarios()
     total = len(bundled())
@@ -140,7 +140,7 @@ def reproduce(
 @app.command()
 def scenarios() -> None:
     """List the bundled scenarios."""
-    from slung.scenario import describe_bundled
+    from slung.scenarios.schema import describe_bundled
 
     for name, desc in describe_bundled():
         typer.echo(f"{name:<18} {desc}")

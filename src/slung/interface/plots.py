@@ -1,6 +1,6 @@
 """Result figures, one named function per thesis figure group (matplotlib, Agg when headless).
 
-Each function takes a :class:`~slung.result.Result` and returns a matplotlib Figure. Angles are
+Each function takes a :class:`~slung.simulation.result.Result` and returns a matplotlib Figure. Angles are
 shown in degrees; everything else in SI units. ``FIGURES`` maps group names to functions, so
 ``slung plot`` and ``slung reproduce`` iterate over it.
 """
@@ -16,7 +16,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from slung.result import Result
+    from slung.simulation.result import Result
 
 __all__ = [
     "ANALYSIS_FIGURES",
@@ -136,7 +136,7 @@ def position(result: Result) -> Figure:
 def load_angles(result: Result) -> Figure:
     """Load swing angles phiL, thetaL, inertial and hook-frame (thesis Figs 5.43-5.44, ...), and
     the swing from the vertical against the quasi-static angle of the reference."""
-    from slung.metrics import quasi_static_angle, swing_angle
+    from slung.simulation.metrics import quasi_static_angle, swing_angle
 
     fig, axes = _figure(3, 2.4)
     t = result.time

@@ -64,7 +64,7 @@ class Result:
         return self.dataset["time"].values
 
     def metrics(self) -> dict[str, float]:
-        """Figures of merit (see :mod:`slung.metrics`): errors [m], angles [rad], times [s]."""
+        """Figures of merit (see :mod:`slung.simulation.metrics`): errors [m], angles [rad], times [s]."""
         return json.loads(self.dataset.attrs["metrics"])
 
     @property

@@ -19,7 +19,11 @@ from slung.control.flc import FLCController
 from slung.control.hover import HoverController
 from slung.control.nnflc import NNFLCController
 from slung.control.relaxed_hover import RelaxedHoverController
-from slung.engine import (
+from slung.plant import layout as ix
+from slung.plant.load import to_hook_angles
+from slung.plant.model import params_array
+from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
+from slung.simulation.loop import (
     ES_DONE,
     ES_K,
     ES_LIM_N,
@@ -33,12 +37,8 @@ from slung.engine import (
     NSCRATCH,
     run_loop,
 )
-from slung.metrics import compute_metrics
-from slung.plant import layout as ix
-from slung.plant.load import to_hook_angles
-from slung.plant.model import params_array
-from slung.result import UNITS, Result
-from slung.scenario import Limits, Scenario, ScenarioError, load
+from slung.simulation.metrics import compute_metrics
+from slung.simulation.result import UNITS, Result
 from slung.status import SimStatus
 from slung.trajectory import REF_NAMES, Reference
 

@@ -1,0 +1,22 @@
+"""Analysis on top of the controllers and results: the anti-swing's linear closed-loop analysis
+(``antiswing``) and the NN-FLC's true inner-loop terms along a run (``nn``)."""
+
+from slung.analysis.antiswing import (
+    closed_loop_response,
+    closed_loop_root,
+    decay_rate,
+    pendulum_response,
+    pendulum_root,
+    stability_map,
+)
+from slung.analysis.nn import inner_dynamics
+
+__all__ = [
+    "closed_loop_response",
+    "closed_loop_root",
+    "decay_rate",
+    "inner_dynamics",
+    "pendulum_response",
+    "pendulum_root",
+    "stability_map",
+]

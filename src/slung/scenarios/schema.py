@@ -1,0 +1,349 @@
+"""Scenarios: what to simulate, as validated TOML files (pydantic, unknown keys rejected).
+
+A scenario names the plant parameters, the controller (with its own nominal parameters, which
+may differ from the plant's), the reference, the initial state, the step sizes, events and
+limits. Bundled scenarios live in ``slung/scenarios/bundled/*.toml``; ``load(name_or_path)`` reads one.
+All quantities are SI, angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from slung.control.antiswing import AntiSwingSpec
+from slung.control.flc import FLCGains
+from slung.control.hover import HoverGains
+from slung.control.nnflc import NNFLCGains
+from slung.control.relaxed_hover import RelaxedGains
+from slung.params import Params, ParamsError, format_validation_error
+from slung.trajectory import Reference, eight, hold, route, square
+
+__all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "load"]
+
+_STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+Vec3 = tuple[float, float, float]
+Vec2 = tuple[float, float]
+
+
+class ScenarioError(ParamsError):
+    """A scenario that cannot be read or is invalid; the message names the field and the rule."""
+
+
+class InitialState(BaseModel):
+    """Initial state; the load angles are inertial (physics.md L5)."""
+
+    model_config = _STRICT
+    position: Vec3 = Field((0.0, 0.0, 0.0), description="CG position x, y, z [m]")
+    velocity: Vec3 = Field((0.0, 0.0, 0.0), description="CG velocity [m/s]")
+    attitude: Vec3 = Field((0.0, 0.0, 0.0), description="phi, theta, psi [rad]")
+    rates: Vec3 = Field((0.0, 0.0, 0.0), description="body rates p, q, r [rad/s]")
+    load_angles: Vec2 = Field((0.0, 0.0), description="phiL, thetaL [rad]")
+    load_rates: Vec2 = Field((0.0, 0.0), description="dphiL, dthetaL [rad/s]")
+
+
+class _ControllerBase(BaseModel):
+    model_config = _STRICT
+    nominal: dict[str, Any] = Field(
+        default_factory=dict,
+        description="overrides of the plant parameters that the controller believes (its own copy)",
+    )
+
+
+class HoverSpec(_ControllerBase):
+    """The simple position hold that exercises the engine (not a thesis controller)."""
+
+    kind: Literal["hover"] = "hover"
+    gains: HoverGains = Field(default_factory=HoverGains)
+
+
+class FLCSpec(_ControllerBase):
+    """The thesis's two-loop feedback-linearization controller (section 4.1)."""
+
+    kind: Literal["flc"] = "flc"
+    gains: FLCGains = Field(default_factory=FLCGains)
+
+
+class NNFLCSpec(_ControllerBase):
+    """The thesis's neural-network FLC (section 4.2), learning the inner loop online."""
+
+    kind: Literal["nnflc"] = "nnflc"
+    gains: NNFLCGains = Field(default_factory=NNFLCGains)
+
+
+class FTCSpec(_ControllerBase):
+    """Fault-tolerant control (section 4.4): nominal FLC until detection, then yaw-free."""
+
+    kind: Literal["ftc"] = "ftc"
+    gains: FLCGains = Field(default_factory=FLCGains)
+    detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
+
+
+class RelaxedSpec(_ControllerBase):
+    """Fault tolerance with push-only rotors: FLC until detection, then the spinning relaxed
+    hover on the two rotors beside the dead one."""
+
+    kind: Literal["relaxed"] = "relaxed"
+    gains: FLCGains = Field(default_factory=FLCGains, description="the nominal FLC's gains")
+    relaxed: RelaxedGains = Field(default_factory=RelaxedGains, description="the relaxed hover's")
+    detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
+
+
+ControllerSpec = Annotated[
+    HoverSpec | FLCSpec | NNFLCSpec | FTCSpec | RelaxedSpec, Field(discriminator="kind")
+]
+
+
+class _TrajBase(BaseModel):
+    model_config = _STRICT
+    psi: float = Field(0.0, description="yaw reference [rad]")
+    t_start: float = Field(0.0, ge=0, description="hold the start until this time [s]")
+
+
+class HoldSpec(_TrajBase):
+    """Hold one point for the whole run."""
+
+    kind: Literal["hold"] = "hold"
+    start: Vec3 = Field((0.0, 0.0, 0.0), description="position to hold [m]")
+
+    def build(self, duration: float) -> Reference:
+        return hold(self.start, self.psi, duration)
+
+
+class RouteSpec(_TrajBase):
+    """Minimum-jerk legs through waypoints, a hover after each, optionally a landing."""
+
+    kind: Literal["route"] = "route"
+    start: Vec3 = Field((0.0, 0.0, 0.0), description="start position [m]")
+    waypoints: list[Vec3] = Field(..., min_length=1, description="route waypoints [m]")
+    leg_durations: list[float] = Field(..., description="duration of each leg [s]")
+    dwells: list[float] = Field(..., description="hover after each leg [s]")
+    land_duration: float = Field(0.0, ge=0, description="final vertical landing leg [s]; 0: none")
+    land_altitude: float = Field(
+        0.0, ge=0, description="CG height at touchdown [m] (with a load: L + hook drop, to set it down)"
+    )
+
+    @model_validator(mode="after")
+    def _check_route(self) -> RouteSpec:
+        n = len(self.waypoints)
+        if len(self.leg_durations) != n or len(self.dwells) != n:
+            raise ValueError("waypoints, leg_durations and dwells must have the same length")
+        if any(not d > 0 for d in self.leg_durations) or any(d < 0 for d in self.dwells):
+            raise ValueError("leg_durations must be > 0 s and dwells >= 0 s")
+        if self.land_duration == 0.0 and self.dwells[-1] < 10.0:
+            raise ValueError("a route must end with a hover of at least 10 s (or a landing)")
+        return self
+
+    def build(self, duration: float) -> Reference:
+        return route(self.start, self.waypoints, self.leg_durations, self.dwells, self.psi,
+                     self.t_start, self.land_duration, self.land_altitude)  # fmt: skip
+
+
+class SquareSpec(_TrajBase):
+    """Thesis Fig. 5.1: take off, a square and its diagonal, hover."""
+
+    kind: Literal["square"] = "square"
+    side: float = Field(4.0, gt=0, description="side of the square [m]")
+    altitude: float = Field(5.0, gt=0, description="flight altitude [m]")
+    start_altitude: float = Field(0.0, ge=0, description="altitude at the start [m]")
+    origin: Vec2 = Field((0.0, 0.0), description="first corner (x, y) [m]")
+    leg_duration: float = Field(8.0, gt=0, description="duration of each side [s]")
+    takeoff_duration: float = Field(5.0, gt=0, description="duration of the climb [s]")
+    dwell: float = Field(10.0, ge=0, description="hover at each corner [s]")
+    final_hover: float = Field(15.0, ge=10, description="hover after the last leg [s]")
+    diagonal: bool = Field(True, description="fly the diagonal after the square")
+    laps: int = Field(1, ge=1, description="times the square is flown before the diagonal")
+
+    def build(self, duration: float) -> Reference:
+        return square(self.side, self.altitude, self.leg_duration, self.dwell,
+                      self.takeoff_duration, self.final_hover, self.origin, self.diagonal,
+                      self.psi, self.t_start, self.start_altitude, self.laps)  # fmt: skip
+
+
+class EightSpec(_TrajBase):
+    """Thesis Fig. 5.9: take off, a figure-eight (lemniscate of Gerono), hover."""
+
+    kind: Literal["eight"] = "eight"
+    size: float = Field(4.0, gt=0, description="half-length of the eight along x [m] (width: half)")
+    period: float = Field(30.0, gt=0, description="time of one loop at cruise [s]")
+    loops: int = Field(1, ge=1, description="number of loops")
+    ramp: float = Field(6.0, gt=0, description="speed ramp-up and ramp-down time [s]")
+    altitude: float = Field(5.0, gt=0, description="flight altitude [m]")
+    start_altitude: float = Field(0.0, ge=0, description="altitude at the start [m]")
+    centre: Vec2 = Field((0.0, 0.0), description="centre (x, y) [m]")
+    takeoff_duration: float = Field(5.0, gt=0, description="duration of the climb [s]")
+    dwell: float = Field(5.0, ge=0, description="hover before the eight [s]")
+    final_hover: float = Field(15.0, ge=10, description="hover after the eight [s]")
+
+    @model_validator(mode="after")
+    def _check_ramp(self) -> EightSpec:
+        if self.ramp > self.loops * self.period:
+            raise ValueError("ramp must not exceed loops * period")
+        return self
+
+    def build(self, duration: float) -> Reference:
+        return eight(self.size, self.period, self.loops, self.altitude, self.takeoff_duration,
+                     self.dwell, self.final_hover, self.ramp, self.centre, self.psi, self.t_start,
+                     self.start_altitude)  # fmt: skip
+
+
+TrajectorySpec = Annotated[HoldSpec | RouteSpec | SquareSpec | EightSpec, Field(discriminator="kind")]
+
+
+class ReportSpec(BaseModel):
+    """How ``slung reproduce`` presents the scenario."""
+
+    model_config = _STRICT
+    thesis: bool = Field(False, description="part of the thesis reproduction")
+    title: str = Field("", description="heading in the report")
+    thesis_figures: dict[str, list[str]] = Field(
+        default_factory=dict, description="figure group -> thesis figure numbers it reproduces"
+    )
+    label: str = Field("", description="legend label in comparisons (default: the name)")
+    expect_failure: bool = Field(
+        False, description="the scenario demonstrates a failure (its run is not expected to be ok)"
+    )
+    compare: list[str] = Field(default_factory=list, description="bundled scenarios to overlay on this one")
+
+
+class RotorFailure(BaseModel):
+    """A rotor that stops producing thrust from ``time`` on."""
+
+    model_config = _STRICT
+    rotor: int = Field(..., ge=1, le=4, description="rotor number 1..4 (physics.md U6)")
+    time: float = Field(..., ge=0, description="failure time [s]")
+
+
+class Events(BaseModel):
+    model_config = _STRICT
+    rotor_failure: RotorFailure | None = Field(None, description="complete loss of one rotor")
+
+
+class Limits(BaseModel):
+    """Run-ending limits and the touchdown thresholds (docs/engine.md)."""
+
+    model_config = _STRICT
+    att_max: float = Field(math.radians(80), gt=0, lt=math.pi / 2, description="|phi|, |theta| [rad]")
+    cable_max: float = Field(math.radians(80), gt=0, lt=math.pi / 2, description="|load angle| [rad]")
+    land_vz: float = Field(1.0, gt=0, description="max sink rate at touchdown for a landing [m/s]")
+    land_vh: float = Field(1.0, gt=0, description="max horizontal speed at touchdown [m/s]")
+    land_tilt: float = Field(math.radians(15), gt=0, description="max tilt at touchdown [rad]")
+    bound: float = Field(1e6, gt=0, description="any |state| beyond this counts as divergence")
+    ground: bool = Field(True, description="ground contact at z = 0 on/off")
+    load_set_down_vz: float = Field(
+        0.5, gt=0, description="max sink rate of the load at touchdown for a gentle set-down [m/s]"
+    )
+    track_max: float = Field(
+        1.0, gt=0, description="position error beyond which the vehicle is off its reference [m]"
+    )
+    track_time: float = Field(
+        2.0, ge=0, description="longest stretch off the reference (track_max) before TRACKING_LOST [s]"
+    )
+    saturation_time: float = Field(
+        2.0, ge=0, description="longest stretch of undeliverable commands before SATURATED [s]"
+    )
+
+
+class Scenario(BaseModel):
+    """A complete, validated simulation set-up."""
+
+    model_config = _STRICT
+    name: str = Field("custom", description="short name")
+    description: str = Field("", description="one line for `slung scenarios`")
+    duration: float = Field(..., gt=0, description="simulated time [s]")
+    dt: float = Field(1e-3, gt=0, le=0.05, description="RK4 step [s]")
+    control_period: float = Field(1e-3, gt=0, description="controller sample period [s]")
+    log_period: float = Field(0.01, gt=0, description="logging period [s]")
+    params: Params = Field(default_factory=Params, description="plant parameters")
+    initial: InitialState = Field(default_factory=InitialState)
+    controller: ControllerSpec = Field(default_factory=HoverSpec)
+    trajectory: TrajectorySpec = Field(default_factory=HoldSpec)
+    events: Events = Field(default_factory=Events)
+    limits: Limits = Field(default_factory=Limits)
+    antiswing: AntiSwingSpec = Field(default_factory=AntiSwingSpec)
+    report: ReportSpec = Field(default_factory=ReportSpec)
+
+    @model_validator(mode="after")
+    def _check(self) -> Scenario:
+        if round(self.duration / self.dt) < 1:
+            raise ValueError(f"duration: must be at least one step dt = {self.dt} s (got {self.duration} s)")
+        for name in ("control_period", "log_period"):
+            ratio = getattr(self, name) / self.dt
+            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+                raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
+        if self.controller.kind in ("ftc", "relaxed") and self.events.rotor_failure is None:
+            raise ValueError(
+                f"controller: kind '{self.controller.kind}' needs an events.rotor_failure to tolerate"
+            )
+        if self.controller.kind == "relaxed" and self.events.rotor_failure.rotor not in (2, 4):
+            raise ValueError("controller: the relaxed hover flies on rotors 1 and 3: rotor 2 or 4 must fail")
+        if self.antiswing.enabled and not self.params.load_attached:
+            raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
+        if self.initial.position[2] < 0.0:
+            raise ValueError("initial.position: the vehicle cannot start below the ground (z < 0)")
+        try:
+            nominal = self.params.replace(**self.controller.nominal)
+        except ParamsError as exc:
+            raise ValueError(f"controller.nominal: {exc}") from None
+        if self.antiswing.enabled and not nominal.g > 0.0:
+            raise ValueError(
+                "antiswing: needs gravity (g > 0): its delay is a fraction of the pendulum period"
+            )
+        return self
+
+    @property
+    def nominal_params(self) -> Params:
+        """The parameters the controller believes: the plant's with ``controller.nominal``."""
+        try:
+            return self.params.replace(**self.controller.nominal)
+        except ParamsError as exc:
+            raise ScenarioError(f"controller.nominal: {exc}") from None
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "scenario") -> Scenario:
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise ScenarioError(f"{source}: " + format_validation_error(exc)) from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ScenarioError(f"cannot read scenario {path}: {exc}") from None
+        data.setdefault("name", path.stem)
+        return cls.from_dict(data, source=str(path))
+
+
+def bundled() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    files = resources.files("slung.scenarios").joinpath("bundled").iterdir()
+    return sorted(f.name[:-5] for f in files if f.name.endswith(".toml"))
+
+
+def load(name_or_path: str | Path) -> Scenario:
+    """A bundled scenario by name, or a scenario TOML file by path."""
+    s = str(name_or_path)
+    if s in bundled():
+        res = resources.files("slung.scenarios").joinpath("bundled", f"{s}.toml")
+        data = tomllib.loads(res.read_text())
+        data.setdefault("name", s)
+        return Scenario.from_dict(data, source=f"bundled scenario {s}")
+    path = Path(s)
+    if path.suffix == ".toml" or path.exists():
+        if not path.exists():
+            raise ScenarioError(f"no scenario file {path}")
+        return Scenario.from_toml(path)
+    raise ScenarioError(f"unknown scenario {s!r}; bundled: {', '.join(bundled())}")
+
+
+def describe_bundled() -> list[tuple[str, str]]:
+    """(name, one-line description) of each bundled scenario."""
+    return [(n, load(n).description) for n in bundled()]
