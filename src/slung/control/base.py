@@ -1,36 +1,40 @@
-"""The controller contract and the kernel dispatch of the built-in controllers.
+"""The controller contract. This module knows none of the controllers that fulfil it.
 
 A controller is sampled every ``control_period`` with zero-order hold. All its memory lives in
 an explicit state array: ``init(params) -> state`` and ``step(state, t, x, ref) -> (state, cmd)``,
-with ``cmd = (u [N], tau_p, tau_q, tau_r [N m])`` before the mixer and thrust limits.
+with ``cmd = (u [N], tau_p, tau_q, tau_r [N m])`` before the mixer and thrust limits. An
+optional ``signals`` mapping names the auxiliary outputs it logs, with their units.
 
-Built-in controllers also expose ``kind`` (an integer dispatched inside the numba loop) and
-``parameters()`` (their flat gain array); the engine then runs them without leaving compiled
-code. Any other object satisfying :class:`Controller` runs through the same loop, sampled from
-Python (slower, but identical semantics).
+A compiled controller's kernel has the signature ``step(c, state, t, x, ref, cmd, aux)``:
+``c`` its flat parameter array, ``state`` its state (updated in place), ``t`` [s], ``x`` the 16
+plant states, ``ref`` the 12 reference entries (``slung.trajectory.REF_NAMES``), ``cmd`` the 4
+outputs and ``aux`` the ``NAUX`` logged signals (written in place). The built-ins
+(``control/registry.py``) run it inside the compiled loop; so does a user's
+:class:`~slung.control.compiled.CompiledController`.
+
+Every built-in's scenario table (``[controller]``) is a :class:`ControllerSpec` subclass with
+a ``kind`` literal, its ``gains`` and a ``build`` method.
 """
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
-from numba import njit
+from pydantic import BaseModel, ConfigDict, Field
 
-from slung.control.fault_tolerant import ftc_step
-from slung.control.flc import flc_step
-from slung.control.hover import hover_step
-from slung.control.nnflc import nnflc_step
-from slung.control.relaxed_hover import relaxed_step
 from slung.params import Params
 
-__all__ = ["EXTERNAL", "NAUX", "Controller", "controller_step"]
+__all__ = ["EXTERNAL", "NAUX", "Controller", "ControllerSpec", "RotorFailureInfo"]
 
 EXTERNAL = -1
 """``kind`` of a controller sampled from Python."""
 
 NAUX = 20
 """Auxiliary controller outputs logged each sample (e.g. phi_d, theta_d)."""
+
+RotorFailureInfo = tuple[int, float]
+"""(rotor number 1..4, failure time [s]) of a scenario's rotor failure."""
 
 
 @runtime_checkable
@@ -44,19 +48,26 @@ class Controller(Protocol):
     ) -> tuple[np.ndarray, np.ndarray]: ...
 
 
-@njit(cache=True, error_model="numpy")
-def controller_step(
-    kind: int, c: np.ndarray, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray,
-    cmd: np.ndarray, aux: np.ndarray,
-) -> None:  # fmt: skip
-    """Dispatch one sample of built-in controller ``kind``; updates ``state`` and ``cmd`` in place."""
-    if kind == 0:
-        hover_step(c, state, t, x, ref, cmd, aux)
-    elif kind == 1:
-        flc_step(c, state, t, x, ref, cmd, aux)
-    elif kind == 2:
-        nnflc_step(c, state, t, x, ref, cmd, aux)
-    elif kind == 3:
-        ftc_step(c, state, t, x, ref, cmd, aux)
-    elif kind == 4:
-        relaxed_step(c, state, t, x, ref, cmd, aux)
+class ControllerSpec(BaseModel):
+    """Base of the ``[controller]`` tables: the nominal-parameter overrides every controller has.
+
+    Subclasses add ``kind: Literal[...]`` and ``gains`` and implement :meth:`build`;
+    ``needs_rotor_failure`` marks a controller that exists to tolerate one.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    needs_rotor_failure: ClassVar[bool] = False
+
+    nominal: dict[str, Any] = Field(
+        default_factory=dict,
+        description="overrides of the plant parameters that the controller believes (its own copy)",
+    )
+
+    def check_rotor_failure(self, failure: RotorFailureInfo | None) -> None:
+        """Raise ValueError when the scenario's rotor failure does not suit this controller."""
+        if self.needs_rotor_failure and failure is None:
+            raise ValueError(f"controller: kind '{self.kind}' needs an events.rotor_failure to tolerate")
+
+    def build(self, nominal: Params, control_period: float, failure: RotorFailureInfo | None) -> Controller:
+        """The controller on its nominal parameters (``failure``: the scenario's rotor failure)."""
+        raise NotImplementedError  # pragma: no cover - every built-in spec defines it

@@ -23,10 +23,14 @@ needs rotor 4 to reverse (``Params.reversible``); without it the run ends with
 
 from __future__ import annotations
 
+from typing import ClassVar, Literal
+
 import numpy as np
 from numba import njit
 
 from slung.control import flc
+from slung.control.base import RotorFailureInfo
+from slung.control.fault import FaultController, FaultSpec, nominal_until_detection
 from slung.control.flc import (
     F_IXX,
     F_IYY,
@@ -34,21 +38,18 @@ from slung.control.flc import (
     F_KR,
     F_KV,
     F_LAM,
-    FLCGains,
     altitude_force,
     euler_rates,
     flc_parameters,
-    flc_step,
     gyro_momentum,
     outer_loop,
 )
-from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import mixer_matrix
 from slung.status import SimStatus
 
-__all__ = ["FaultTolerantController", "ftc_step", "reduced_mixer"]
+__all__ = ["FTCSpec", "FaultTolerantController", "ftc_step", "reduced_mixer"]
 
 # parameters: the FLC's (nominal model, gains, rotor spin senses), then
 (T_DEAD, T_DETECT, T_RU, T_RP, T_RQ) = range(flc.NCP_FLC, flc.NCP_FLC + 5)
@@ -88,10 +89,7 @@ def ftc_step(
     aux: phi_d, theta_d, mode (0 nominal, 1 fault-tolerant), thrust the attitude law demanded
     of the rotor opposite the dead one before it was clamped to its limits [N].
     """
-    if t < c[T_DETECT]:
-        flc_step(c, s, t, x, ref, cmd, aux)
-        aux[2] = 0.0
-        aux[3] = 0.0
+    if nominal_until_detection(c, s, t, x, ref, cmd, aux, c[T_DETECT], 2):
         return
     s[S_MODE] = 1.0
     phi = x[ix.PHI]
@@ -179,33 +177,13 @@ def ftc_step(
     aux[3] = demand
 
 
-class FaultTolerantController(KernelController):
+class FaultTolerantController(FaultController):
     """Nominal FLC until detection, then the yaw-free fault-tolerant law of section 4.4."""
 
-    kind = 3
-    aux_names = ("phi_d", "theta_d", "ftc_mode", "T_partner_demand")
-
-    def __init__(
-        self,
-        nominal: Params,
-        gains: FLCGains | None,
-        control_period: float,
-        dead_rotor: int,
-        fail_time: float,
-        detection_delay: float = 0.0,
-    ) -> None:
-        if dead_rotor not in (1, 2, 3, 4):
-            raise ValueError(f"dead_rotor must be 1..4 (got {dead_rotor})")
-        self.nominal = nominal
-        self.gains = gains or FLCGains()
-        self.control_period = control_period
-        self.dead = dead_rotor - 1
-        self.fail_time = fail_time
-        self.detection_delay = detection_delay
-
-    @property
-    def detection_time(self) -> float:
-        return self.fail_time + self.detection_delay
+    step_kernel = staticmethod(ftc_step)
+    signals: ClassVar[dict[str, str]] = {
+        "phi_d": "rad", "theta_d": "rad", "ftc_mode": "1", "T_partner_demand": "N",
+    }  # fmt: skip
 
     @property
     def hover_feasible(self) -> bool:
@@ -250,3 +228,16 @@ class FaultTolerantController(KernelController):
         if not partner_reversible and active.any() and np.mean(aux[active, 3] < -1e-9) > 0.2:
             return SimStatus.FAULT_UNRECOVERABLE
         return status
+
+
+class FTCSpec(FaultSpec):
+    """``[controller] kind = "ftc"``: nominal FLC until detection, then yaw-free (section 4.4)."""
+
+    kind: Literal["ftc"] = "ftc"
+
+    def build(
+        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
+    ) -> FaultTolerantController:
+        assert failure is not None  # the scenario validates it (check_rotor_failure)
+        rotor, time = failure
+        return FaultTolerantController(nominal, self.gains, control_period, rotor, time, self.detection_delay)

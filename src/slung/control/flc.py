@@ -29,11 +29,13 @@ previous thrusts) is in its explicit state array.
 from __future__ import annotations
 
 import math
+from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from slung.control.base import ControllerSpec, RotorFailureInfo
 from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
@@ -42,6 +44,7 @@ from slung.plant.rotors import SPIN, mixer_matrix
 __all__ = [
     "FLCController",
     "FLCGains",
+    "FLCSpec",
     "command_filter",
     "euler_rates",
     "flc_step",
@@ -403,8 +406,8 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
 class FLCController(KernelController):
     """The two-loop FLC on the controller's nominal parameters."""
 
-    kind = 1
-    aux_names = ("phi_d", "theta_d")
+    step_kernel = staticmethod(flc_step)
+    signals: ClassVar[dict[str, str]] = {"phi_d": "rad", "theta_d": "rad"}
 
     def __init__(self, nominal: Params, gains: FLCGains | None = None, control_period: float = 1e-3):
         self.nominal = nominal
@@ -417,3 +420,15 @@ class FLCController(KernelController):
     def init(self, params: Params) -> np.ndarray:
         """Explicit state: filter not yet initialised, no previous thrusts."""
         return np.zeros(NS_FLC)
+
+
+class FLCSpec(ControllerSpec):
+    """``[controller] kind = "flc"``: the thesis's two-loop FLC (section 4.1)."""
+
+    kind: Literal["flc"] = "flc"
+    gains: FLCGains = Field(default_factory=FLCGains)
+
+    def build(
+        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
+    ) -> FLCController:
+        return FLCController(nominal, self.gains, control_period)

@@ -11,17 +11,19 @@ Thrust u = F . (R e3). The controller has no memory: its explicit state is empty
 from __future__ import annotations
 
 import math
+from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
+from slung.control.base import ControllerSpec, RotorFailureInfo
 from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.coupled import rotation_entries
 
-__all__ = ["NCP_HOVER", "HoverController", "HoverGains", "hover_step"]
+__all__ = ["NCP_HOVER", "HoverController", "HoverGains", "HoverSpec", "hover_step"]
 
 C_MT, C_G, C_IXX, C_IYY, C_IZZ, C_KT, C_KR = range(7)
 C_TAUX0, C_TAUY0 = 7, 8
@@ -98,8 +100,8 @@ def hover_step(
 class HoverController(KernelController):
     """Position hold on the controller's nominal parameters (its own copy)."""
 
-    kind = 0
-    aux_names = ("phi_d", "theta_d")
+    step_kernel = staticmethod(hover_step)
+    signals: ClassVar[dict[str, str]] = {"phi_d": "rad", "theta_d": "rad"}
 
     def __init__(self, nominal: Params, gains: HoverGains | None = None) -> None:
         self.nominal = nominal
@@ -126,3 +128,15 @@ class HoverController(KernelController):
     def init(self, params: Params) -> np.ndarray:
         """Initial explicit state (empty: the controller has no memory)."""
         return np.zeros(0)
+
+
+class HoverSpec(ControllerSpec):
+    """``[controller] kind = "hover"``: the simple position hold that exercises the engine."""
+
+    kind: Literal["hover"] = "hover"
+    gains: HoverGains = Field(default_factory=HoverGains)
+
+    def build(
+        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
+    ) -> HoverController:
+        return HoverController(nominal, self.gains)

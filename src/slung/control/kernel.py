@@ -1,21 +1,31 @@
-"""The Python side of the controller contract for the built-in (compiled) controllers."""
+"""The Python side of the controller contract for the compiled controllers."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import ClassVar
+
 import numpy as np
 
+from slung.control.base import NAUX
 from slung.params import Params
 
 __all__ = ["KernelController"]
 
 
 class KernelController:
-    """Base of the built-in controllers: ``kind`` selects the kernel, ``parameters()`` gives its
-    flat array; ``step`` runs one sample of that kernel from Python (the contract of
-    ``slung.control.Controller``), so a built-in controller can also be driven by hand."""
+    """Base of the compiled controllers: ``step_kernel`` is the numba step (the contract of
+    ``slung.control.base``), ``parameters()`` its flat array, ``signals`` the names and units of
+    the ``aux`` entries it writes. ``step`` runs one sample of that kernel from Python, so a
+    compiled controller can also be driven by hand or through the Python path."""
 
-    kind: int
-    aux_names: tuple[str, ...] = ()
+    step_kernel: ClassVar[Callable[..., None]]
+    signals: ClassVar[dict[str, str]] = {}
+
+    @property
+    def aux_names(self) -> tuple[str, ...]:
+        """Names of the logged auxiliary signals, in ``aux`` order."""
+        return tuple(self.signals)
 
     def parameters(self) -> np.ndarray:  # pragma: no cover - every subclass defines it
         raise NotImplementedError
@@ -23,17 +33,21 @@ class KernelController:
     def init(self, params: Params) -> np.ndarray:  # pragma: no cover - every subclass defines it
         raise NotImplementedError
 
+    def kernel_parameters(self) -> np.ndarray:
+        """:meth:`parameters`, built once (some, the relaxed hover's gain schedule, are costly)."""
+        params = self.__dict__.get("_kernel_parameters")
+        if params is None:
+            params = self.__dict__["_kernel_parameters"] = np.ascontiguousarray(
+                self.parameters(), dtype=float
+            )
+        return params
+
     def step(
         self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """(new state, command (u, tau_p, tau_q, tau_r)) at time t [s]."""
-        from slung.control.base import NAUX, controller_step
-
-        params = self.__dict__.get("_kernel_parameters")
-        if params is None:  # built once: some (the relaxed hover's gain schedule) are costly
-            params = self.__dict__["_kernel_parameters"] = self.parameters()
         new = np.array(state, dtype=float)
         cmd = np.zeros(4)
-        controller_step(self.kind, params, new, float(t), np.asarray(x, dtype=float),
-                        np.asarray(ref, dtype=float), cmd, np.zeros(NAUX))  # fmt: skip
+        type(self).step_kernel(self.kernel_parameters(), new, float(t), np.asarray(x, dtype=float),
+                               np.asarray(ref, dtype=float), cmd, np.zeros(NAUX))  # fmt: skip
         return new, cmd

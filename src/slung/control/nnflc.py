@@ -22,19 +22,21 @@ No inertias, rotational drag or gyroscopic terms.
 from __future__ import annotations
 
 import math
+from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
 from slung.control import flc
+from slung.control.base import ControllerSpec, RotorFailureInfo
 from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
 from slung.control.kernel import KernelController
 from slung.control.nn import forward, update
 from slung.params import Params
 from slung.plant import layout as ix
 
-__all__ = ["NNFLCController", "NNFLCGains", "NNGains", "nnflc_step"]
+__all__ = ["NNFLCController", "NNFLCGains", "NNFLCSpec", "NNGains", "nnflc_step"]
 
 N_IN = 21
 N_OUT = 4
@@ -201,11 +203,13 @@ def nnflc_step(
 class NNFLCController(KernelController):
     """NN-FLC on the controller's nominal parameters (it uses only M and, optionally, M g)."""
 
-    kind = 2
-    aux_names = (
-        "phi_d", "theta_d", "W_norm", "V_norm", "nn_phi", "nn_theta", "nn_psi", "nn_z",
-        "phi_f", "theta_f", "dphi_f", "dtheta_f", "ddphi_f", "ddtheta_f", "psi_f", "dpsi_f", "ddpsi_f",
-    )  # fmt: skip
+    step_kernel = staticmethod(nnflc_step)
+    signals: ClassVar[dict[str, str]] = {
+        "phi_d": "rad", "theta_d": "rad", "W_norm": "1", "V_norm": "1",
+        "nn_phi": "N m", "nn_theta": "N m", "nn_psi": "N m", "nn_z": "N",
+        "phi_f": "rad", "theta_f": "rad", "dphi_f": "rad/s", "dtheta_f": "rad/s",
+        "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2", "psi_f": "rad", "dpsi_f": "rad/s", "ddpsi_f": "rad/s^2",
+    }  # fmt: skip
 
     def __init__(self, nominal: Params, gains: NNFLCGains | None = None, control_period: float = 1e-3):
         self.nominal = nominal
@@ -231,3 +235,15 @@ class NNFLCController(KernelController):
         rng = np.random.default_rng(nn.seed)
         s[S_V : S_V + N_IN * L] = rng.uniform(-nn.v_init, nn.v_init, N_IN * L)
         return s
+
+
+class NNFLCSpec(ControllerSpec):
+    """``[controller] kind = "nnflc"``: the thesis's NN-FLC (section 4.2), learning online."""
+
+    kind: Literal["nnflc"] = "nnflc"
+    gains: NNFLCGains = Field(default_factory=NNFLCGains)
+
+    def build(
+        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
+    ) -> NNFLCController:
+        return NNFLCController(nominal, self.gains, control_period)

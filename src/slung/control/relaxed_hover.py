@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
@@ -41,8 +42,9 @@ from scipy.linalg import solve_continuous_are
 from scipy.optimize import fsolve
 
 from slung.control import flc
-from slung.control.flc import FLCGains, flc_parameters, flc_step
-from slung.control.kernel import KernelController
+from slung.control.base import RotorFailureInfo
+from slung.control.fault import FaultController, FaultSpec, nominal_until_detection
+from slung.control.flc import FLCGains, flc_parameters
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.coupled import rotation_entries
@@ -52,6 +54,7 @@ __all__ = [
     "RelaxedGains",
     "RelaxedHover",
     "RelaxedHoverController",
+    "RelaxedSpec",
     "linearization",
     "lqr_gain",
     "relaxed_hover",
@@ -203,10 +206,7 @@ def relaxed_step(
 
     aux: n_d tilt [rad], mode (0 nominal, 1 relaxed), d1, d2 (reduced-attitude error).
     """
-    if t < c[R_DETECT]:
-        flc_step(c, s, t, x, ref, cmd, aux)
-        aux[0] = 0.0
-        aux[1] = 0.0
+    if nominal_until_detection(c, s, t, x, ref, cmd, aux, c[R_DETECT], 0):
         return
     s[S_MODE] = 1.0
     M = c[R_M]
@@ -264,11 +264,11 @@ def relaxed_step(
     aux[3] = d2
 
 
-class RelaxedHoverController(KernelController):
+class RelaxedHoverController(FaultController):
     """Nominal FLC until detection, then the spinning relaxed hover on rotors 1 and 3."""
 
-    kind = 4
-    aux_names = ("axis_tilt_cmd", "relaxed_mode", "d1", "d2")
+    step_kernel = staticmethod(relaxed_step)
+    signals: ClassVar[dict[str, str]] = {"axis_tilt_cmd": "rad", "relaxed_mode": "1", "d1": "1", "d2": "1"}
 
     def __init__(
         self,
@@ -286,12 +286,8 @@ class RelaxedHoverController(KernelController):
                 "relaxed hover: needs rotational drag (params.k_r > 0): the spin settles where "
                 "k_r r balances the yaw torque of the two working rotors"
             )
-        self.nominal = nominal
-        self.flc_gains = flc_gains or FLCGains()
-        self.gains = gains or RelaxedGains()
-        self.control_period = control_period
-        self.dead = dead_rotor
-        self.detection_time = fail_time + detection_delay
+        super().__init__(nominal, flc_gains, control_period, dead_rotor, fail_time, detection_delay)
+        self.relaxed_gains = gains or RelaxedGains()
         self.equilibrium = relaxed_hover(nominal, dead_rotor)
         A, B = linearization(nominal, self.equilibrium.omega, self.equilibrium.h)
         ctrb = np.hstack([np.linalg.matrix_power(A, k) @ B for k in range(4)])
@@ -307,7 +303,7 @@ class RelaxedHoverController(KernelController):
         return self._schedule
 
     def _gain_schedule(self) -> tuple[np.ndarray, np.ndarray]:
-        g = self.gains
+        g = self.relaxed_gains
         grid = np.linspace(0.0, g.r_grid_max, N_GRID)
         Q = np.diag([g.q_axis, g.q_axis, g.q_rate, g.q_rate])
         gains = np.empty((N_GRID, 4))
@@ -323,9 +319,9 @@ class RelaxedHoverController(KernelController):
         return grid, gains
 
     def parameters(self) -> np.ndarray:
-        n, g = self.nominal, self.gains
+        n, g = self.nominal, self.relaxed_gains
         c = np.zeros(NCP_RELAXED)
-        c[: flc.NCP_FLC] = flc_parameters(n, self.flc_gains, self.control_period)
+        c[: flc.NCP_FLC] = flc_parameters(n, self.gains, self.control_period)
         c[R_DETECT] = self.detection_time
         c[R_M], c[R_G], c[R_KT] = n.total_mass, n.g, n.k_t
         c[R_KPXY], c[R_KDXY], c[R_KPZ], c[R_KDZ], c[R_KIZ] = g.kp_xy, g.kd_xy, g.kp_z, g.kd_z, g.ki_z
@@ -338,3 +334,24 @@ class RelaxedHoverController(KernelController):
 
     def init(self, params: Params) -> np.ndarray:
         return np.zeros(NS_RELAXED)
+
+
+class RelaxedSpec(FaultSpec):
+    """``[controller] kind = "relaxed"``: fault tolerance with push-only rotors: the nominal FLC
+    until detection, then the spinning relaxed hover on the two rotors beside the dead one."""
+
+    kind: Literal["relaxed"] = "relaxed"
+    relaxed: RelaxedGains = Field(default_factory=RelaxedGains, description="the relaxed hover's")
+
+    def check_rotor_failure(self, failure: RotorFailureInfo | None) -> None:
+        super().check_rotor_failure(failure)
+        if failure is not None and failure[0] not in (2, 4):
+            raise ValueError("controller: the relaxed hover flies on rotors 1 and 3: rotor 2 or 4 must fail")
+
+    def build(
+        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
+    ) -> RelaxedHoverController:
+        assert failure is not None  # the scenario validates it (check_rotor_failure)
+        rotor, time = failure
+        return RelaxedHoverController(nominal, self.gains, self.relaxed, control_period, rotor, time,
+                                      self.detection_delay)  # fmt: skip

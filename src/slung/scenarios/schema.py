@@ -12,15 +12,13 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from slung.control.antiswing import AntiSwingSpec
-from slung.control.flc import FLCGains
-from slung.control.hover import HoverGains
-from slung.control.nnflc import NNFLCGains
-from slung.control.relaxed_hover import RelaxedGains
+from slung.control.hover import HoverSpec
+from slung.control.registry import SPECS
 from slung.params import Params, ParamsError, format_validation_error
 from slung.trajectory import Reference, eight, hold, route, square
 
@@ -47,56 +45,8 @@ class InitialState(BaseModel):
     load_rates: Vec2 = Field((0.0, 0.0), description="dphiL, dthetaL [rad/s]")
 
 
-class _ControllerBase(BaseModel):
-    model_config = _STRICT
-    nominal: dict[str, Any] = Field(
-        default_factory=dict,
-        description="overrides of the plant parameters that the controller believes (its own copy)",
-    )
-
-
-class HoverSpec(_ControllerBase):
-    """The simple position hold that exercises the engine (not a thesis controller)."""
-
-    kind: Literal["hover"] = "hover"
-    gains: HoverGains = Field(default_factory=HoverGains)
-
-
-class FLCSpec(_ControllerBase):
-    """The thesis's two-loop feedback-linearization controller (section 4.1)."""
-
-    kind: Literal["flc"] = "flc"
-    gains: FLCGains = Field(default_factory=FLCGains)
-
-
-class NNFLCSpec(_ControllerBase):
-    """The thesis's neural-network FLC (section 4.2), learning the inner loop online."""
-
-    kind: Literal["nnflc"] = "nnflc"
-    gains: NNFLCGains = Field(default_factory=NNFLCGains)
-
-
-class FTCSpec(_ControllerBase):
-    """Fault-tolerant control (section 4.4): nominal FLC until detection, then yaw-free."""
-
-    kind: Literal["ftc"] = "ftc"
-    gains: FLCGains = Field(default_factory=FLCGains)
-    detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
-
-
-class RelaxedSpec(_ControllerBase):
-    """Fault tolerance with push-only rotors: FLC until detection, then the spinning relaxed
-    hover on the two rotors beside the dead one."""
-
-    kind: Literal["relaxed"] = "relaxed"
-    gains: FLCGains = Field(default_factory=FLCGains, description="the nominal FLC's gains")
-    relaxed: RelaxedGains = Field(default_factory=RelaxedGains, description="the relaxed hover's")
-    detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
-
-
-ControllerSpec = Annotated[
-    HoverSpec | FLCSpec | NNFLCSpec | FTCSpec | RelaxedSpec, Field(discriminator="kind")
-]
+ControllerSpec = Annotated[Union[SPECS], Field(discriminator="kind")]  # noqa: UP007
+"""The ``[controller]`` table: one of the built-ins' specs (``slung.control.registry``)."""
 
 
 class _TrajBase(BaseModel):
@@ -276,12 +226,7 @@ class Scenario(BaseModel):
             ratio = getattr(self, name) / self.dt
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
-        if self.controller.kind in ("ftc", "relaxed") and self.events.rotor_failure is None:
-            raise ValueError(
-                f"controller: kind '{self.controller.kind}' needs an events.rotor_failure to tolerate"
-            )
-        if self.controller.kind == "relaxed" and self.events.rotor_failure.rotor not in (2, 4):
-            raise ValueError("controller: the relaxed hover flies on rotors 1 and 3: rotor 2 or 4 must fail")
+        self.controller.check_rotor_failure(self.rotor_failure)
         if self.antiswing.enabled and not self.params.load_attached:
             raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
         if self.initial.position[2] < 0.0:
@@ -295,6 +240,12 @@ class Scenario(BaseModel):
                 "antiswing: needs gravity (g > 0): its delay is a fraction of the pendulum period"
             )
         return self
+
+    @property
+    def rotor_failure(self) -> tuple[int, float] | None:
+        """(rotor, time [s]) of the scenario's rotor failure, or None."""
+        f = self.events.rotor_failure
+        return None if f is None else (f.rotor, f.time)
 
     @property
     def nominal_params(self) -> Params:

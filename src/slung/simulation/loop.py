@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from slung.control.antiswing import A_ON, shape_reference
-from slung.control.base import controller_step
+from slung.control.dispatch import controller_step
 from slung.plant import layout as ix
 from slung.plant.coupled import deriv_h, load_force_into
 from slung.plant.rotors import CLIP_TOL, mix_into, net_rotor_momentum, unmix_into

@@ -24,14 +24,10 @@ UNITS = {
     "x_ref": "m", "y_ref": "m", "z_ref": "m", "psi_ref": "rad",
     "vx_ref": "m/s", "vy_ref": "m/s", "vz_ref": "m/s", "dpsi_ref": "rad/s",
     "ax_ref": "m/s^2", "ay_ref": "m/s^2", "az_ref": "m/s^2", "ddpsi_ref": "rad/s^2",
-    "phi_d": "rad", "theta_d": "rad", "W_norm": "1", "V_norm": "1",
-    "nn_phi": "N m", "nn_theta": "N m", "nn_psi": "N m", "nn_z": "N",
-    "phi_f": "rad", "theta_f": "rad", "dphi_f": "rad/s", "dtheta_f": "rad/s",
-    "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2", "psi_f": "rad", "dpsi_f": "rad/s",
-    "ddpsi_f": "rad/s^2", "x_cor": "m", "y_cor": "m",
-    "ftc_mode": "1", "T_partner_demand": "N", "axis_tilt_cmd": "rad", "relaxed_mode": "1",
-    "d1": "1", "d2": "1",
+    "x_cor": "m", "y_cor": "m",
 }  # fmt: skip
+"""Units of the logged plant, reference and anti-swing signals; a controller's own signals
+carry theirs (``signals``)."""
 
 
 class Result:

@@ -13,12 +13,8 @@ import numpy as np
 import xarray as xr
 
 from slung.control.antiswing import AntiSwing, shape_reference
-from slung.control.base import EXTERNAL, NAUX, Controller
-from slung.control.fault_tolerant import FaultTolerantController
-from slung.control.flc import FLCController
-from slung.control.hover import HoverController
-from slung.control.nnflc import NNFLCController
-from slung.control.relaxed_hover import RelaxedHoverController
+from slung.control.base import NAUX, Controller
+from slung.control.registry import kind_of
 from slung.plant import layout as ix
 from slung.plant.load import to_hook_angles
 from slung.plant.model import params_array
@@ -63,34 +59,16 @@ def initial_state(sc: Scenario) -> np.ndarray:
 
 def build_controller(sc: Scenario) -> Controller:
     """The scenario's controller, on the controller's nominal parameters."""
-    spec = sc.controller
     if not sc.nominal_params.g > 0.0:
         raise ScenarioError(
-            f"controller: the built-in '{spec.kind}' controller needs gravity (g > 0): it steers by "
-            "tilting the thrust that carries the weight; without gravity pass a controller of your "
-            "own (simulate(..., controller=...))"
+            f"controller: the built-in '{sc.controller.kind}' controller needs gravity (g > 0): it "
+            "steers by tilting the thrust that carries the weight; without gravity pass a controller "
+            "of your own (simulate(..., controller=...))"
         )
-    if spec.kind == "hover":
-        return HoverController(sc.nominal_params, spec.gains)
-    if spec.kind == "flc":
-        return FLCController(sc.nominal_params, spec.gains, sc.control_period)
-    if spec.kind == "nnflc":
-        return NNFLCController(sc.nominal_params, spec.gains, sc.control_period)
-    if spec.kind == "ftc":
-        fault = sc.events.rotor_failure
-        assert fault is not None  # the scenario validates it
-        return FaultTolerantController(sc.nominal_params, spec.gains, sc.control_period,
-                                       fault.rotor, fault.time, spec.detection_delay)  # fmt: skip
-    if spec.kind == "relaxed":
-        fault = sc.events.rotor_failure
-        assert fault is not None  # the scenario validates it
-        try:
-            return RelaxedHoverController(sc.nominal_params, spec.gains, spec.relaxed,
-                                          sc.control_period, fault.rotor, fault.time,
-                                          spec.detection_delay)  # fmt: skip
-        except ValueError as exc:
-            raise ScenarioError(f"controller: {exc}") from None
-    raise ScenarioError(f"controller.kind: unknown controller {spec.kind!r}")  # pragma: no cover
+    try:
+        return sc.controller.build(sc.nominal_params, sc.control_period, sc.rotor_failure)
+    except ValueError as exc:  # e.g. a relaxed hover with no equilibrium for these parameters
+        raise ScenarioError(f"controller: {exc}") from None
 
 
 def build_reference(sc: Scenario) -> Reference:
@@ -178,8 +156,8 @@ def simulate(
     log_every = round(sc.log_period / dt)
     n_log = n_steps // log_every + 2
     _check_log_memory(sc, n_log)
-    kind = int(getattr(ctrl, "kind", EXTERNAL))
-    c = ctrl.parameters() if kind >= 0 else np.zeros(0)
+    kind = kind_of(ctrl)
+    c = ctrl.kernel_parameters() if kind >= 0 else np.zeros(0)
     cstate = np.ascontiguousarray(ctrl.init(sc.nominal_params), dtype=float)
     fail_time = np.full(4, np.inf)
     if sc.events.rotor_failure is not None:
@@ -240,7 +218,8 @@ def simulate(
         "off_track_longest": es[ES_TRK_MAX] * dt,
     }
     status = task_verdict(status, counters, lim_spec)
-    return _to_result(sc, status, n, logs, getattr(ctrl, "aux_names", ()), ref.dwells, counters)
+    signals = dict(getattr(ctrl, "signals", {})) if kind >= 0 else {}
+    return _to_result(sc, status, n, logs, signals, ref.dwells, counters)
 
 
 def task_verdict(status: SimStatus, counters: dict[str, float], limits: Limits) -> SimStatus:
@@ -261,7 +240,7 @@ def _to_result(
     status: SimStatus,
     n: int,
     logs: tuple[np.ndarray, ...],
-    aux_names: tuple[str, ...],
+    signals: dict[str, str],
     dwells: tuple[tuple[float, float], ...],
     counters: dict[str, float],
 ) -> Result:
@@ -281,13 +260,15 @@ def _to_result(
             data[name] = hook[:, i]
     for i, name in enumerate(REF_NAMES):
         data[name] = ref_log[:, i]
-    for i, name in enumerate(aux_names):
+    units = dict(UNITS)
+    for i, (name, unit) in enumerate(signals.items()):
         data[name] = aux_log[:, i]
+        units[name] = unit
     if sc.antiswing.enabled:
         data["x_cor"] = cor_log[:, 0]
         data["y_cor"] = cor_log[:, 1]
     ds = xr.Dataset(
-        {k: ("time", v, {"units": UNITS.get(k, "")}) for k, v in data.items()},
+        {k: ("time", v, {"units": units.get(k, "")}) for k, v in data.items()},
         coords={"time": ("time", t_log, {"units": "s"})},
         attrs={
             "status": status.name,
