@@ -9,9 +9,8 @@ import slung
 from conftest import variant
 from slung import Params, Scenario, SimStatus
 from slung.control.fault_tolerant import reduced_mixer
-from slung.plant import mix, params_array
+from slung.plant import mix
 from slung.scenarios.schema import load
-from slung.simulation.loop import _load_vz
 
 WAYPOINTS = [(10.0, 0.0, 9.0), (10.0, 10.0, 9.0), (0.0, 10.0, 9.0), (0.0, 0.0, 9.0)]
 
@@ -101,7 +100,7 @@ def test_fault_with_load_sets_the_load_down():
     r = slung.simulate("fault-load")
     assert r.status is SimStatus.LOAD_SET_DOWN and r.status.ok
     x = np.array([r[n][-1] for n in slung.plant.STATE_NAMES])
-    assert -_load_vz(x, params_array(r.params)) < 0.5
+    assert -slung.plant.load_velocity(x, r.params)[2] < 0.5
     assert r["z"][-1] > 1.5  # the vehicle itself is still in the air
     assert r["T4"].min() > -r.params.thrust_reverse_max + 0.5  # rotor 4 reverses, within its limit
     assert r.metrics()["time_at_thrust_limit"] == 0.0

@@ -102,13 +102,12 @@ def test_midflight_failure_recovers_without_touching_the_ground():
 
 def test_with_the_load_sets_it_down():
     """Push-only rotors, load on: the route ends with the load set down gently at (0, 0)."""
-    from slung.plant import load_position, params_array
-    from slung.simulation.loop import _load_vz
+    from slung.plant import load_position, load_velocity
 
     r = slung.simulate("fault-load-unidirectional")
     assert r.status is SimStatus.LOAD_SET_DOWN
     x = np.array([r[n][-1] for n in slung.plant.STATE_NAMES])
-    assert -_load_vz(x, params_array(r.params)) < r.scenario["limits"]["load_set_down_vz"]
+    assert -load_velocity(x, r.params)[2] < r.scenario["limits"]["load_set_down_vz"]
     assert np.hypot(*load_position(x, r.params)[:2]) < 0.1  # below the last waypoint
     assert r["z"][-1] > 1.5  # the vehicle is still in the air
     for i in range(1, 5):

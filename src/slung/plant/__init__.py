@@ -11,6 +11,7 @@ from slung.plant.model import (
     load_velocity,
     params_array,
     rotation,
+    with_disturbance,
 )
 from slung.plant.rotors import (
     SPIN,
@@ -43,4 +44,5 @@ __all__ = [
     "rotor_speeds",
     "to_hook_angles",
     "unmix",
+    "with_disturbance",
 ]

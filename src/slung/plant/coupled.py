@@ -28,7 +28,7 @@ from numba import njit
 from slung.plant import layout as ix
 from slung.plant.rotors import net_rotor_momentum
 
-__all__ = ["deriv", "deriv_h", "load_force_into", "load_kinematics"]
+__all__ = ["deriv", "deriv_h", "load_force_into", "load_height", "load_kinematics"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -52,14 +52,20 @@ def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray
     """State derivative of the coupled model: out[:] = f(t, x, u).
 
     x: 16 states (layout.STATE_NAMES), u: (u [N], tau_p, tau_q, tau_r [N m]),
-    p: plant parameter array (layout.P_*). With the load detached (p[P_LOAD] == 0) the load angles are frozen.
+    p: plant parameter array (layout.P_*, with the disturbance at P_DIST when P_DISTURBED).
+    With the load detached (p[P_LOAD] == 0) the load angles are frozen.
     """
     deriv_h(x, u, net_rotor_momentum(p, u[0], u[1], u[2], u[3]), p, out)
 
 
 @njit(cache=True, error_model="numpy")
 def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.ndarray) -> None:
-    """:func:`deriv` with the net rotor momentum h_rot [kg m^2/s] given (constant over a step)."""
+    """:func:`deriv` with the net rotor momentum h_rot [kg m^2/s] given (constant over a step).
+
+    The disturbance (a product extension, like the extra input of python-control's pvtol
+    example): the vehicle's drag acts on its air-relative velocity v - w_V, the load's on
+    v_L - w_L (w: air velocity, world frame); an external force (world frame) and torque (body
+    frame) act on the vehicle; it is read from p[P_DIST + D_*] when p[P_DISTURBED] != 0."""
     m = p[ix.P_M]
     Ixx = p[ix.P_IXX]
     Iyy = p[ix.P_IYY]
@@ -114,6 +120,14 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
     fv0 = u[0] * r13 - k_t * vx
     fv1 = u[0] * r23 - k_t * vy
     fv2 = u[0] * r33 - k_t * vz - m * g
+    disturbed = p[ix.P_DISTURBED] != 0.0
+    if disturbed:  # drag on v - w_V, external force (world) and torque (body): k_t w_V + F_ext
+        fv0 += k_t * p[ix.P_DIST + ix.D_WV] + p[ix.P_DIST + ix.D_F]
+        fv1 += k_t * p[ix.P_DIST + ix.D_WV + 1] + p[ix.P_DIST + ix.D_F + 1]
+        fv2 += k_t * p[ix.P_DIST + ix.D_WV + 2] + p[ix.P_DIST + ix.D_F + 2]
+        fw0 += p[ix.P_DIST + ix.D_TAU]
+        fw1 += p[ix.P_DIST + ix.D_TAU + 1]
+        fw2 += p[ix.P_DIST + ix.D_TAU + 2]
 
     ca = math.cos(a)
     sa = math.sin(a)
@@ -157,11 +171,18 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
         vlx = vx + r11 * c0 + r12 * c1 + r13 * c2 + L * (na0 * ad + nb0 * bd)
         vly = vy + r21 * c0 + r22 * c1 + r23 * c2 + L * (na1 * ad + nb1 * bd)
         vlz = vz + r31 * c0 + r32 * c1 + r33 * c2 + L * (na2 * ad + nb2 * bd)
-        if p[ix.P_DRAG] != 0.0:
-            kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(vlx * vlx + vly * vly + vlz * vlz)
-            fex = kd * vlx
-            fey = kd * vly
-            fez = kd * vlz
+        if p[ix.P_DRAG] != 0.0:  # on the load's air-relative velocity
+            rlx = vlx
+            rly = vly
+            rlz = vlz
+            if disturbed:
+                rlx -= p[ix.P_DIST + ix.D_WL]
+                rly -= p[ix.P_DIST + ix.D_WL + 1]
+                rlz -= p[ix.P_DIST + ix.D_WL + 2]
+            kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(rlx * rlx + rly * rly + rlz * rlz)
+            fex = kd * rlx
+            fey = kd * rly
+            fez = kd * rlz
         # Fe = -m_L g e3 + D_L - m_L a0
         fex -= m_L * a0x
         fey -= m_L * a0y
@@ -239,6 +260,17 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
     out[ix.R] = dr
     out[ix.DPHIL] = add
     out[ix.DTHETAL] = bdd
+
+
+@njit(cache=True, error_model="numpy")
+def load_height(x: np.ndarray, p: np.ndarray) -> float:
+    """Height z_L of the load [m]: the third entry of :func:`load_kinematics`'s r_L, computed
+    alone (it is checked every step: the third row of R needs no yaw)."""
+    sth = math.sin(x[ix.THETA])
+    cth = math.cos(x[ix.THETA])
+    hook_z = -sth * p[ix.P_HX] + cth * math.sin(x[ix.PHI]) * p[ix.P_HY]
+    hook_z += cth * math.cos(x[ix.PHI]) * p[ix.P_HZ]
+    return x[ix.Z] + hook_z - p[ix.P_L] * math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
 
 
 @njit(cache=True, error_model="numpy")
@@ -340,6 +372,10 @@ def load_force_into(
         vlx = w[3]
         vly = w[4]
         vlz = w[5]
+        if p[ix.P_DISTURBED] != 0.0:  # drag on the air-relative velocity
+            vlx -= p[ix.P_DIST + ix.D_WL]
+            vly -= p[ix.P_DIST + ix.D_WL + 1]
+            vlz -= p[ix.P_DIST + ix.D_WL + 2]
         kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(vlx * vlx + vly * vly + vlz * vlz)
         dx = kd * vlx
         dy = kd * vly

@@ -30,4 +30,13 @@ P_GAMMA = 21  # 4x4 row-major: thrusts T1..T4 -> (u, tau_p, tau_q, tau_r)
 P_GINV = 37  # 4x4 row-major: (u, tau_p, tau_q, tau_r) -> thrusts T1..T4
 P_SPIN = 53  # 4 spin senses s_i (+1: rotor spins about +z_B)
 P_TLO = 57  # 4 lower thrust limits [N]: 0, or -thrust_reverse_max for a reversible rotor
-NP = 61
+P_DISTURBED = 61  # 1.0 when the disturbance below is on (0: not a flop is spent on it)
+P_DIST = 62  # 12 entries, the disturbance (offsets D_*)
+NP = 74
+
+# disturbance (a product extension, physics.md), at p[P_DIST + D_*]: air velocity at the
+# vehicle and at the load [m/s, world frame], external force on the vehicle [N, world frame],
+# external torque on it [N m, body frame]. It lives in the plant array, so the derivative's
+# signature (and cost) stays that of the undisturbed plant; a run writes it there.
+D_WV, D_WL, D_F, D_TAU = 0, 3, 6, 9
+ND = 12

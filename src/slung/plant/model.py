@@ -23,6 +23,7 @@ __all__ = [
     "load_velocity",
     "params_array",
     "rotation",
+    "with_disturbance",
 ]
 
 
@@ -70,13 +71,52 @@ def _as_input(u: np.ndarray) -> np.ndarray:
     return u
 
 
-def dynamics(t: float, x: np.ndarray, u: np.ndarray, params: Params | np.ndarray) -> np.ndarray:
+def with_disturbance(
+    p: np.ndarray, wind: np.ndarray | None = None, force: np.ndarray | None = None
+) -> np.ndarray:
+    """A copy of the plant array ``p`` with a disturbance (``p`` itself when there is none):
+    ``wind``, shape (6,): the air velocity at the vehicle then at the load [m/s, world frame]
+    (or (3,): the same air at both); ``force``, shape (3,) or (6,): an external force on the
+    vehicle [N, world frame], then an external torque on it [N m, body frame]."""
+    if wind is None and force is None:
+        return p
+    d = np.zeros(ix.ND)
+    if wind is not None:
+        w = np.asarray(wind, dtype=float).ravel()
+        if w.shape not in ((3,), (6,)) or not np.all(np.isfinite(w)):
+            raise ValueError(f"wind must be 3 or 6 finite air velocities [m/s], got shape {w.shape}")
+        d[ix.D_WV : ix.D_WV + 3] = w[:3]
+        d[ix.D_WL : ix.D_WL + 3] = w[3:] if w.size == 6 else w
+    if force is not None:
+        f = np.asarray(force, dtype=float).ravel()
+        if f.shape not in ((3,), (6,)) or not np.all(np.isfinite(f)):
+            raise ValueError(
+                f"force must be 3 (force [N]) or 6 (and torque [N m]) finite values, got shape {f.shape}"
+            )
+        d[ix.D_F : ix.D_F + f.size] = f
+    q = np.array(p, dtype=float)
+    q[ix.P_DISTURBED] = 1.0
+    q[ix.P_DIST : ix.P_DIST + ix.ND] = d
+    return q
+
+
+def dynamics(
+    t: float,
+    x: np.ndarray,
+    u: np.ndarray,
+    params: Params | np.ndarray,
+    wind: np.ndarray | None = None,
+    force: np.ndarray | None = None,
+) -> np.ndarray:
     """State derivative of the coupled model (physics.md B.3), shape (16,).
 
     x: state (STATE_NAMES), u: (u [N], tau_p, tau_q, tau_r [N m]), params: ``Params`` or an
-    array from :func:`params_array` (faster when called in a loop).
+    array from :func:`params_array` (faster when called in a loop). Optional disturbance
+    (:func:`with_disturbance`): ``wind`` (6,) air velocity at the vehicle, then at the load
+    [m/s, world frame] — the drags act on the air-relative velocities; ``force`` (3,) or (6,)
+    an external force [N, world frame] and torque [N m, body frame] on the vehicle.
     """
-    p = _p(params)
+    p = with_disturbance(_p(params), wind, force)
     out = np.empty(ix.NX)
     deriv(float(t), _as_state(x), _as_input(u), p, out)
     return out

@@ -1,9 +1,15 @@
 """The compiled simulation loop: fixed-step RK4, sampled controller, mixer, events, status.
 
-Everything per step runs here over preallocated flat float64 arrays; nothing allocates inside
-the loop. The loop can run to the end in one call (built-in controllers, dispatched by kind) or
-stop at each control sample and hand back to Python (external controllers): both use this one
-loop, so the semantics are identical.
+Everything per step runs here over preallocated flat float64 arrays, passed as named bundles
+(NamedTuples of arrays, which numba compiles and caches like plain arguments); nothing allocates
+inside the loop. The loop can run to the end in one call (compiled controllers) or stop at each
+control sample and hand back to Python (``Timing.kind < 0``: a Python controller): both use this
+one loop, so the semantics are identical.
+
+Two entry points share one body: :func:`run_loop` for the built-ins (the dispatch of
+``control/dispatch.py`` baked in, cached on disk) and :func:`run_loop_with` for a user's compiled
+step (specialised on it, compiled once per process: numba cannot cache a kernel that takes a
+function).
 
 Ground contact (docs/engine.md): the ground is the plane z = 0 for the vehicle's CG. A vehicle
 resting there stays put (velocities and rates zero) until a step would lift it. An airborne
@@ -14,6 +20,7 @@ vehicle reaching z <= 0 has landed if |vz| <= land_vz, horizontal speed <= land_
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -21,19 +28,34 @@ from numba import njit
 from slung.control.antiswing import A_ON, shape_reference
 from slung.control.dispatch import controller_step
 from slung.plant import layout as ix
-from slung.plant.coupled import deriv_h, load_force_into
+from slung.plant.coupled import deriv_h, load_force_into, load_height, load_kinematics
 from slung.plant.rotors import CLIP_TOL, mix_into, net_rotor_momentum, unmix_into
 from slung.status import SimStatus
-from slung.trajectory.segments import evaluate_into
+from slung.trajectory.segments import NREF, evaluate_into
 
-__all__ = ["ES", "LIM", "NES", "NSCRATCH", "rk4_step", "run_loop"]
+__all__ = [
+    "ES",
+    "LIM",
+    "NES",
+    "Logs",
+    "LoopState",
+    "Model",
+    "Scratch",
+    "Timing",
+    "integrate_open_loop",
+    "new_logs",
+    "new_scratch",
+    "rk4_step",
+    "run_loop",
+    "run_loop_with",
+]
 
 # limits array
 LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND, LIM_LOAD_VZ, LIM_TRACK = range(9)
 LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground", "load_set_down_vz",
        "track_max")  # fmt: skip
 
-# engine state (persists between calls of run_loop): step, samples logged, ground contact,
+# engine state (persists between calls of the loop): step, samples logged, ground contact,
 # status, done; then counters in steps: steps with the command not delivered (saturated), the
 # current and the longest run of such steps, the current and the longest run of steps with the
 # position error above track_max, steps with a working rotor at a thrust limit
@@ -44,7 +66,6 @@ ES = ("k", "n_logged", "on_ground", "status", "done", "sat_steps", "sat_run", "s
 NES = 11
 AT_LIMIT_TOL = CLIP_TOL
 """A thrust within this fraction of thrust_max of a limit counts as at the limit."""
-NSCRATCH = 157  # run_loop's scratch floats
 
 _COMPLETED = int(SimStatus.COMPLETED)
 _LANDED = int(SimStatus.LANDED)
@@ -59,12 +80,93 @@ GROUNDED_REF_Z = 0.5
 """A slow touchdown with the reference altitude above this [m] is GROUNDED, not LANDED."""
 
 
+class Model(NamedTuple):
+    """What one run flies, read-only in the loop (flat float64 arrays)."""
+
+    p: np.ndarray  # plant parameters (plant.layout.P_*; the disturbance in its P_DIST slots)
+    c: np.ndarray  # controller parameters (the controller's own layout)
+    ref_table: np.ndarray  # reference segments (trajectory.segments)
+    fail_time: np.ndarray  # (4,) failure time of each rotor [s], inf: never
+    lim: np.ndarray  # limits (LIM)
+    shaper: np.ndarray  # anti-swing parameters (control.antiswing)
+
+
+class Timing(NamedTuple):
+    """The controller's dispatch integer and the step counts of one run."""
+
+    kind: int  # built-in controller, or < 0: hand back to Python at each control sample
+    dt: float  # RK4 step [s]
+    n_steps: int
+    ctrl_every: int  # control period in steps
+    log_every: int  # logging period in steps
+
+
+class LoopState(NamedTuple):
+    """What the loop advances in place."""
+
+    x: np.ndarray  # (16,) plant state
+    cstate: np.ndarray  # controller state
+    es: np.ndarray  # engine state and counters (ES)
+    cmd: np.ndarray  # (4,) command held since the last control sample
+    aux: np.ndarray  # (NAUX,) controller signals
+    shaper_state: np.ndarray  # anti-swing delay line
+    cor: np.ndarray  # (4,) anti-swing corrections x, y, vx, vy
+
+
+class Scratch(NamedTuple):
+    """Per-step work arrays (allocated once)."""
+
+    xn: np.ndarray
+    k1: np.ndarray
+    k2: np.ndarray
+    k3: np.ndarray
+    k4: np.ndarray
+    xt: np.ndarray
+    xd: np.ndarray
+    ref: np.ndarray
+    ref_c: np.ndarray
+    thrusts: np.ndarray
+    u: np.ndarray
+    failed: np.ndarray
+    fl: np.ndarray
+    w: np.ndarray
+    kin: np.ndarray
+
+
+class Logs(NamedTuple):
+    """The logged samples: time, state, inputs, thrusts, load force, reference, signals, corrections."""
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    T: np.ndarray
+    F: np.ndarray
+    ref: np.ndarray
+    aux: np.ndarray
+    cor: np.ndarray
+
+
+def new_scratch() -> Scratch:
+    """Fresh work arrays for one run."""
+    nx = ix.NX
+    return Scratch(*(np.zeros(n) for n in (nx, nx, nx, nx, nx, nx, nx, NREF, NREF, 4, 4, 4, 3, 6, 6)))
+
+
+def new_logs(n_log: int, n_aux: int) -> Logs:
+    """Zeroed logs for ``n_log`` samples and ``n_aux`` controller signals."""
+    return Logs(
+        np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
+        np.zeros((n_log, 3)), np.zeros((n_log, NREF)), np.zeros((n_log, n_aux)), np.zeros((n_log, 2)),
+    )  # fmt: skip
+
+
 @njit(cache=True, error_model="numpy")
 def rk4_step(
     x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, dt: float, xn: np.ndarray,
     k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, xt: np.ndarray,
 ) -> None:  # fmt: skip
-    """Classical RK4 over one step dt [s] with inputs held: xn = x(t + dt); k1..k4, xt scratch (16)."""
+    """Classical RK4 over one step dt [s] with inputs (and p's disturbance) held: xn = x(t + dt);
+    k1..k4, xt scratch (16)."""
     deriv_h(x, u, h_rot, p, k1)
     for i in range(ix.NX):
         xt[i] = x[i] + 0.5 * dt * k1[i]
@@ -80,43 +182,8 @@ def rk4_step(
 
 
 @njit(cache=True, error_model="numpy")
-def _load_z(x: np.ndarray, p: np.ndarray) -> float:
-    sth = math.sin(x[ix.THETA])
-    cth = math.cos(x[ix.THETA])
-    hook_z = -sth * p[ix.P_HX] + cth * math.sin(x[ix.PHI]) * p[ix.P_HY]
-    hook_z += cth * math.cos(x[ix.PHI]) * p[ix.P_HZ]
-    return x[ix.Z] + hook_z - p[ix.P_L] * math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
-
-
-@njit(cache=True, error_model="numpy")
-def _load_vz(x: np.ndarray, p: np.ndarray) -> float:
-    """Vertical velocity of the load [m/s]: d/dt of z + (R R_H)_z - L c_a c_b."""
-    phi = x[ix.PHI]
-    theta = x[ix.THETA]
-    sph = math.sin(phi)
-    cph = math.cos(phi)
-    sth = math.sin(theta)
-    cth = math.cos(theta)
-    wp = x[ix.P]
-    wq = x[ix.Q]
-    wr = x[ix.R]
-    hx = p[ix.P_HX]
-    hy = p[ix.P_HY]
-    hz = p[ix.P_HZ]
-    # (R (w x R_H))_z with the third row of R = (-s_th, c_th s_ph, c_th c_ph)
-    c0 = wq * hz - wr * hy
-    c1 = wr * hx - wp * hz
-    c2 = wp * hy - wq * hx
-    hook = -sth * c0 + cth * sph * c1 + cth * cph * c2
-    a = x[ix.PHIL]
-    b = x[ix.THETAL]
-    cable = p[ix.P_L] * (math.sin(a) * math.cos(b) * x[ix.DPHIL] + math.cos(a) * math.sin(b) * x[ix.DTHETAL])
-    return x[ix.VZ] + hook + cable
-
-
-@njit(cache=True, error_model="numpy")
-def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
-    """Status code of limit violations at state x, or -1 when all is well."""
+def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> int:
+    """Status code of limit violations at state x, or -1 when all is well (kin: scratch of 6)."""
     for i in range(ix.NX):
         if not (abs(x[i]) <= lim[LIM_BOUND]):  # catches NaN
             return _DIVERGED
@@ -125,62 +192,56 @@ def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray) -> int:
     if p[ix.P_LOAD] != 0.0:
         if abs(x[ix.PHIL]) > lim[LIM_CABLE] or abs(x[ix.THETAL]) > lim[LIM_CABLE]:
             return _CABLE
-        if lim[LIM_GROUND] != 0.0 and _load_z(x, p) <= 0.0:
-            return _SET_DOWN if -_load_vz(x, p) <= lim[LIM_LOAD_VZ] else _LOAD_GROUND
+        if lim[LIM_GROUND] != 0.0 and load_height(x, p) <= 0.0:
+            load_kinematics(x, p, kin)  # load position kin[0:3], velocity kin[3:6]
+            return _SET_DOWN if -kin[5] <= lim[LIM_LOAD_VZ] else _LOAD_GROUND
     return -1
 
 
-@njit(cache=True, error_model="numpy")
-def run_loop(
-    x: np.ndarray, p: np.ndarray, kind: int, c: np.ndarray, cstate: np.ndarray,
-    ref_table: np.ndarray, dt: float, n_steps: int, ctrl_every: int, log_every: int,
-    fail_time: np.ndarray, lim: np.ndarray, es: np.ndarray, cmd: np.ndarray, aux: np.ndarray,
-    shaper: np.ndarray, shaper_state: np.ndarray, cor: np.ndarray,
-    k_stop: int, k_end: int, scratch: np.ndarray,
-    t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
-    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray, cor_log: np.ndarray,
+def _advance(
+    step, m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int
 ) -> None:  # fmt: skip
     """Advance the closed loop from step es[ES_K] to k_end (at most), the end, or a terminal event.
 
-    x is updated in place. For kind >= 0 the built-in controller is sampled every ctrl_every
-    steps; for kind < 0 the loop returns at the next control sample with es[ES_K] there, so
-    that the caller can set cmd (and call again; it shapes the reference itself then).
-    Before a built-in controller's sample the reference passes through the anti-swing shaper
-    (``shaper``, ``shaper_state``; corrections in ``cor``). Logging every log_every steps
+    ``step(kind, c, cstate, t, x, ref, cmd, aux)`` is the controller kernel. For kind >= 0 it is
+    sampled every ctrl_every steps; for kind < 0 the loop returns at the next control sample
+    with es[ES_K] there (except at k_stop), so that the caller can set cmd and call again (it
+    shapes the reference itself then). Before a compiled controller's sample the reference
+    passes through the anti-swing shaper (corrections in ``cor``). Logging every log_every steps
     records the state at t_k and the inputs held over [t_k, t_k+1).
     """
-    # views into the caller's scratch, taken once (views inside the step loop cost ~0.1 us each)
-    xn = scratch[0:16]
-    k1 = scratch[16:32]
-    k2 = scratch[32:48]
-    k3 = scratch[48:64]
-    k4 = scratch[64:80]
-    xt = scratch[80:96]
-    xd = scratch[96:112]
-    ref = scratch[112:124]
-    thrusts = scratch[124:128]
-    u = scratch[128:132]
-    failed = scratch[132:136]
-    fl = scratch[136:139]
-    w = scratch[139:145]
-    ref_c = scratch[145:157]
+    x = st.x
+    es = st.es
+    cmd = st.cmd
+    aux = st.aux
+    p = m.p
+    lim = m.lim
+    ref = s.ref
+    ref_c = s.ref_c
+    xn = s.xn
+    thrusts = s.thrusts
+    u = s.u
+    failed = s.failed
+    kind = tm.kind
+    dt = tm.dt
+    n_steps = tm.n_steps
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
-        evaluate_into(ref_table, t, ref)
-        if k % ctrl_every == 0:
+        evaluate_into(m.ref_table, t, ref)
+        if k % tm.ctrl_every == 0:
             if kind < 0 and k != k_stop:
                 break  # hand back to Python for an external controller sample
             if kind >= 0:
-                if shaper[A_ON] != 0.0:  # anti-swing on: the controller sees the shaped reference
-                    for i in range(12):
+                if m.shaper[A_ON] != 0.0:  # anti-swing on: the controller sees the shaped reference
+                    for i in range(NREF):
                         ref_c[i] = ref[i]
-                    shape_reference(shaper, shaper_state, x, ref_c, cor)
-                    controller_step(kind, c, cstate, t, x, ref_c, cmd, aux)
+                    shape_reference(m.shaper, st.shaper_state, x, ref_c, st.cor)
+                    step(kind, m.c, st.cstate, t, x, ref_c, cmd, aux)
                 else:
-                    controller_step(kind, c, cstate, t, x, ref, cmd, aux)
+                    step(kind, m.c, st.cstate, t, x, ref, cmd, aux)
         for i in range(4):
-            failed[i] = 1.0 if t >= fail_time[i] else 0.0
+            failed[i] = 1.0 if t >= m.fail_time[i] else 0.0
         if unmix_into(p, cmd, failed, thrusts) != 0:  # thrust limits, yaw first, failed rotors
             es[ES_SAT_N] += 1.0
             es[ES_SAT_RUN] += 1.0
@@ -200,12 +261,11 @@ def run_loop(
             es[ES_TRK_MAX] = max(es[ES_TRK_MAX], es[ES_TRK_RUN])
         else:
             es[ES_TRK_RUN] = 0.0
-        if k % log_every == 0:
-            _log(int(es[ES_NLOG]), t, x, u, thrusts, ref, aux, cor, p, fl, xd, w,
-                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log)  # fmt: skip
+        if k % tm.log_every == 0:
+            _log(int(es[ES_NLOG]), t, st, s, p, logs)
             es[ES_NLOG] += 1.0
         h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
+        rk4_step(x, u, h_rot, p, dt, xn, s.k1, s.k2, s.k3, s.k4, s.xt)
         k += 1
         status = -1
         if es[ES_ON_GROUND] != 0.0:
@@ -227,42 +287,54 @@ def run_loop(
             for i in range(ix.NX):
                 x[i] = xn[i]
             if status < 0:
-                status = _check(x, p, lim)
+                status = _check(x, p, lim, s.kin)
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)
             es[ES_DONE] = 1.0
             # final sample: the state where the run ended, inputs as last held
-            evaluate_into(ref_table, k * dt, ref)
-            _log(int(es[ES_NLOG]), k * dt, x, u, thrusts, ref, aux, cor, p, fl, xd, w,
-                 t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log)  # fmt: skip
+            evaluate_into(m.ref_table, k * dt, ref)
+            _log(int(es[ES_NLOG]), k * dt, st, s, p, logs)
             es[ES_NLOG] += 1.0
     es[ES_K] = float(k)
 
 
+_advance_jit = njit(inline="always", error_model="numpy")(_advance)  # inlined into its callers
+
+
 @njit(cache=True, error_model="numpy")
-def _log(
-    j: int, t: float, x: np.ndarray, u: np.ndarray, thrusts: np.ndarray, ref: np.ndarray,
-    aux: np.ndarray, cor: np.ndarray, p: np.ndarray, fl: np.ndarray, xd: np.ndarray,
-    w: np.ndarray, t_log: np.ndarray, x_log: np.ndarray, u_log: np.ndarray, T_log: np.ndarray,
-    F_log: np.ndarray, ref_log: np.ndarray, aux_log: np.ndarray, cor_log: np.ndarray,
+def run_loop(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int) -> None:
+    """The loop with the built-in controllers (``tm.kind`` their registry index, or < 0 for a
+    Python controller); see ``_advance``."""
+    _advance_jit(controller_step, m, tm, st, s, logs, k_stop, k_end)
+
+
+def run_loop_with(
+    step, m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int
 ) -> None:  # fmt: skip
-    if j >= t_log.shape[0]:
+    """The loop with a user's compiled ``step(kind, c, cstate, t, x, ref, cmd, aux)``; compiled
+    for that step on its first call in a process (not cached)."""
+    _advance_jit(step, m, tm, st, s, logs, k_stop, k_end)
+
+
+@njit(cache=True, error_model="numpy")
+def _log(j: int, t: float, st: LoopState, s: Scratch, p: np.ndarray, logs: Logs) -> None:
+    if j >= logs.t.shape[0]:
         return
-    t_log[j] = t
+    logs.t[j] = t
     for i in range(ix.NX):
-        x_log[j, i] = x[i]
+        logs.x[j, i] = st.x[i]
     for i in range(4):
-        u_log[j, i] = u[i]
-        T_log[j, i] = thrusts[i]
-    for i in range(aux.shape[0]):
-        aux_log[j, i] = aux[i]
-    cor_log[j, 0] = cor[0]
-    cor_log[j, 1] = cor[1]
-    for i in range(12):
-        ref_log[j, i] = ref[i]
-    load_force_into(x, u, p, xd, w, fl)
+        logs.u[j, i] = s.u[i]
+        logs.T[j, i] = s.thrusts[i]
+    for i in range(st.aux.shape[0]):
+        logs.aux[j, i] = st.aux[i]
+    logs.cor[j, 0] = st.cor[0]
+    logs.cor[j, 1] = st.cor[1]
+    for i in range(NREF):
+        logs.ref[j, i] = s.ref[i]
+    load_force_into(st.x, s.u, p, s.xd, s.w, s.fl)
     for i in range(3):
-        F_log[j, i] = fl[i]
+        logs.F[j, i] = s.fl[i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -287,7 +359,8 @@ def _integrate(x0: np.ndarray, u: np.ndarray, p: np.ndarray, dt: float, out: np.
 def integrate_open_loop(x0: np.ndarray, u: np.ndarray, p: np.ndarray, dt: float, n_steps: int) -> np.ndarray:
     """RK4 with constant inputs u and no ground or limits: states at 0, dt, ..., shape (n+1, 16).
 
-    p: plant parameter array (``slung.plant.params_array``). For analysis and tests.
+    p: plant parameter array (``slung.plant.params_array``, ``with_disturbance`` for wind or an
+    external force). For analysis and tests.
     """
     out = np.empty((n_steps + 1, ix.NX))
     _integrate(np.asarray(x0, dtype=float), np.asarray(u, dtype=float), p, float(dt), out)

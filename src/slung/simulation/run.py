@@ -1,4 +1,5 @@
-"""``simulate``: build the flat arrays from a validated scenario once, run the compiled loop."""
+"""``simulate`` = ``prepare`` (a validated scenario -> the flat arrays of one run) ->
+``run`` (the compiled loop) -> ``collect`` (the :class:`Result`); each usable on its own."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import json
 import math
 import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -14,6 +16,7 @@ import xarray as xr
 
 from slung.control.antiswing import AntiSwing, shape_reference
 from slung.control.base import NAUX, Controller
+from slung.control.compiled import CompiledController
 from slung.control.registry import kind_of
 from slung.plant import layout as ix
 from slung.plant.load import to_hook_angles
@@ -30,15 +33,33 @@ from slung.simulation.loop import (
     ES_STATUS,
     ES_TRK_MAX,
     NES,
-    NSCRATCH,
+    Logs,
+    LoopState,
+    Model,
+    Scratch,
+    Timing,
+    new_logs,
+    new_scratch,
     run_loop,
+    run_loop_with,
 )
 from slung.simulation.metrics import compute_metrics
 from slung.simulation.result import UNITS, Result
 from slung.status import SimStatus
 from slung.trajectory import REF_NAMES, Reference
+from slung.trajectory.segments import evaluate_into
 
-__all__ = ["build_controller", "build_reference", "initial_state", "simulate", "task_verdict"]
+__all__ = [
+    "Prepared",
+    "build_controller",
+    "build_reference",
+    "collect",
+    "initial_state",
+    "prepare",
+    "run",
+    "simulate",
+    "task_verdict",
+]
 
 
 def _version() -> str:
@@ -127,6 +148,126 @@ def _check_initial(x0: np.ndarray, sc: Scenario) -> None:
             )
 
 
+@dataclass
+class Prepared:
+    """One run, ready for the compiled loop: the validated inputs and the named bundles of
+    flat arrays (``simulation.loop``) the loop reads and advances."""
+
+    scenario: Scenario
+    controller: Controller
+    reference: Reference
+    model: Model
+    timing: Timing
+    state: LoopState
+    scratch: Scratch
+    logs: Logs
+
+    @property
+    def done(self) -> bool:
+        return self.state.es[ES_DONE] != 0.0
+
+
+def _limits_array(lim: Limits) -> np.ndarray:
+    return np.array(
+        [
+            lim.att_max, lim.cable_max, lim.land_vz, lim.land_vh, lim.land_tilt, lim.bound,
+            1.0 if lim.ground else 0.0, lim.load_set_down_vz, lim.track_max,
+        ]
+    )  # fmt: skip
+
+
+def prepare(
+    scenario: Scenario | str | Path,
+    *,
+    controller: Controller | None = None,
+    reference: Reference | None = None,
+    x0: np.ndarray | None = None,
+) -> Prepared:
+    """Validate and build everything one run needs, once (see :func:`simulate`)."""
+    sc = scenario if isinstance(scenario, Scenario) else load(scenario)
+    ctrl = controller if controller is not None else build_controller(sc)
+    ref = reference if reference is not None else build_reference(sc)
+    x = initial_state(sc) if x0 is None else np.array(x0, dtype=float)
+    _check_initial(x, sc)
+    dt = sc.dt
+    n_steps = round(sc.duration / dt)
+    log_every = round(sc.log_period / dt)
+    n_log = n_steps // log_every + 2
+    _check_log_memory(sc, n_log)
+    kind = kind_of(ctrl)
+    compiled = kind >= 0 or isinstance(ctrl, CompiledController)
+    c = ctrl.kernel_parameters() if compiled else np.zeros(0)
+    fail_time = np.full(4, np.inf)
+    if sc.rotor_failure is not None:
+        rotor, time = sc.rotor_failure
+        fail_time[rotor - 1] = time
+    shaper = AntiSwing(sc.antiswing, sc.nominal_params, sc.control_period)
+    model = Model(
+        params_array(sc.params), c, np.ascontiguousarray(ref.table, dtype=float), fail_time,
+        _limits_array(sc.limits), shaper.parameters(),
+    )  # fmt: skip
+    timing = Timing(max(kind, 0) if compiled else -1, dt, n_steps, round(sc.control_period / dt), log_every)
+    es = np.zeros(NES)
+    es[ES_ON_GROUND] = 1.0 if (sc.limits.ground and x[ix.Z] <= 0.0) else 0.0
+    cstate = np.ascontiguousarray(ctrl.init(sc.nominal_params), dtype=float)
+    state = LoopState(x, cstate, es, np.zeros(4), np.zeros(NAUX), shaper.init(), np.zeros(4))
+    return Prepared(sc, ctrl, ref, model, timing, state, new_scratch(), new_logs(n_log, NAUX))
+
+
+def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prepared:
+    """Advance a prepared run to its end in the compiled loop (in place); returns it.
+
+    ``progress`` is called with the completed fraction (0..1) now and then.
+    """
+    m, tm, st, s, logs = prep.model, prep.timing, prep.state, prep.scratch, prep.logs
+    es, duration = st.es, prep.scenario.duration
+    ctrl = prep.controller
+    if tm.kind >= 0:
+        chunk = tm.n_steps if progress is None else max(1, tm.n_steps // 50)
+        user = ctrl.dispatch_step if isinstance(ctrl, CompiledController) else None
+        while es[ES_DONE] == 0.0:
+            k_end = int(es[ES_K]) + chunk
+            if user is None:
+                run_loop(m, tm, st, s, logs, -1, k_end)
+            else:
+                run_loop_with(user, m, tm, st, s, logs, -1, k_end)
+            if progress is not None:
+                progress(min(es[ES_K] * tm.dt, duration) / duration)
+        return prep
+    ref_now = np.empty(12)
+    cstate = st.cstate
+    while es[ES_DONE] == 0.0:
+        k = int(es[ES_K])
+        t = k * tm.dt
+        evaluate_into(m.ref_table, t, ref_now)
+        shape_reference(m.shaper, st.shaper_state, st.x, ref_now, st.cor)
+        cstate, new_cmd = ctrl.step(cstate, t, st.x.copy(), ref_now.copy())
+        st.cmd[:] = np.asarray(new_cmd, dtype=float)
+        run_loop(m, tm, st, s, logs, k, tm.n_steps)
+        if progress is not None:
+            progress(min(es[ES_K] * tm.dt, duration) / duration)
+    return prep
+
+
+def collect(prep: Prepared) -> Result:
+    """The :class:`Result` of a run that :func:`run` has finished: dataset, status, metrics."""
+    sc, ctrl, es, logs = prep.scenario, prep.controller, prep.state.es, prep.logs
+    dt = prep.timing.dt
+    n = int(es[ES_NLOG])
+    status = SimStatus(int(es[ES_STATUS]))
+    if hasattr(ctrl, "explain"):  # a controller may know better why a run was lost
+        status = ctrl.explain(status, float(logs.t[n - 1]), logs.t[:n], logs.aux[:n])
+    counters = {
+        "time_at_thrust_limit": es[ES_LIM_N] * dt,
+        "time_saturated": es[ES_SAT_N] * dt,
+        "saturation_longest": es[ES_SAT_MAX] * dt,
+        "off_track_longest": es[ES_TRK_MAX] * dt,
+    }
+    status = task_verdict(status, counters, sc.limits)
+    signals = dict(getattr(ctrl, "signals", {})) if prep.timing.kind >= 0 else {}
+    return _to_result(sc, status, n, logs, signals, prep.reference.dwells, counters)
+
+
 def simulate(
     scenario: Scenario | str | Path,
     *,
@@ -135,91 +276,17 @@ def simulate(
     x0: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> Result:
-    """Run one scenario and return its :class:`Result`.
+    """Run one scenario and return its :class:`Result`: ``collect(run(prepare(...)))``.
 
     scenario: a :class:`Scenario`, a bundled name or a TOML path. Keyword options replace the
-    scenario's controller (any object with ``init``/``step``), reference or initial state;
-    ``progress`` is called with the completed fraction (0..1) now and then.
+    scenario's controller (any object with ``init``/``step``, or a
+    :class:`~slung.control.CompiledController`), reference or initial state; ``progress`` is
+    called with the completed fraction (0..1) now and then.
     A crash or divergence is a result (see ``result.status``), not an exception; invalid
     input raises :class:`ScenarioError` with one clear line.
     """
-    sc = scenario if isinstance(scenario, Scenario) else load(scenario)
-    ctrl = controller if controller is not None else build_controller(sc)
-    ref = reference if reference is not None else build_reference(sc)
-    x = initial_state(sc) if x0 is None else np.array(x0, dtype=float)
-    _check_initial(x, sc)
-
-    p = params_array(sc.params)
-    dt = sc.dt
-    n_steps = round(sc.duration / dt)
-    ctrl_every = round(sc.control_period / dt)
-    log_every = round(sc.log_period / dt)
-    n_log = n_steps // log_every + 2
-    _check_log_memory(sc, n_log)
-    kind = kind_of(ctrl)
-    c = ctrl.kernel_parameters() if kind >= 0 else np.zeros(0)
-    cstate = np.ascontiguousarray(ctrl.init(sc.nominal_params), dtype=float)
-    fail_time = np.full(4, np.inf)
-    if sc.events.rotor_failure is not None:
-        fail_time[sc.events.rotor_failure.rotor - 1] = sc.events.rotor_failure.time
-    lim_spec = sc.limits
-    lim = np.array(
-        [
-            lim_spec.att_max, lim_spec.cable_max, lim_spec.land_vz, lim_spec.land_vh,
-            lim_spec.land_tilt, lim_spec.bound, 1.0 if lim_spec.ground else 0.0,
-            lim_spec.load_set_down_vz, lim_spec.track_max,
-        ]
-    )  # fmt: skip
-    es = np.zeros(NES)
-    es[ES_ON_GROUND] = 1.0 if (lim_spec.ground and x[ix.Z] <= 0.0) else 0.0
-    cmd = np.zeros(4)
-    aux = np.zeros(NAUX)
-    scratch = np.zeros(NSCRATCH)
-    logs = (
-        np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
-        np.zeros((n_log, 3)), np.zeros((n_log, 12)), np.zeros((n_log, NAUX)), np.zeros((n_log, 2)),
-    )  # fmt: skip
-    shaper = AntiSwing(sc.antiswing, sc.nominal_params, sc.control_period)
-    shaper_par = shaper.parameters()
-    shaper_state = shaper.init()
-    cor = np.zeros(4)
-    table = np.ascontiguousarray(ref.table, dtype=float)
-    args = (p, kind, c, cstate, table, dt, n_steps, ctrl_every, log_every, fail_time, lim, es)
-    shaping = (shaper_par, shaper_state, cor)
-
-    if kind >= 0:
-        chunk = n_steps if progress is None else max(1, n_steps // 50)
-        while es[ES_DONE] == 0.0:
-            run_loop(x, *args, cmd, aux, *shaping, -1, int(es[ES_K]) + chunk, scratch, *logs)
-            if progress is not None:
-                progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
-    else:
-        ref_now = np.empty(12)
-        from slung.trajectory.segments import evaluate_into
-
-        while es[ES_DONE] == 0.0:
-            k = int(es[ES_K])
-            t = k * dt
-            evaluate_into(table, t, ref_now)
-            shape_reference(shaper_par, shaper_state, x, ref_now, cor)
-            cstate, new_cmd = ctrl.step(cstate, t, x.copy(), ref_now.copy())
-            cmd[:] = np.asarray(new_cmd, dtype=float)
-            run_loop(x, *args, cmd, aux, *shaping, k, n_steps, scratch, *logs)
-            if progress is not None:
-                progress(min(es[ES_K] * dt, sc.duration) / sc.duration)
-    n = int(es[ES_NLOG])
-    status = SimStatus(int(es[ES_STATUS]))
-    if hasattr(ctrl, "explain"):  # a controller may know better why a run was lost
-        status = ctrl.explain(status, float(logs[0][n - 1]), logs[0][:n], logs[6][:n])
-    counters = {
-        "time_at_thrust_limit": es[ES_LIM_N] * dt,
-        "time_saturated": es[ES_SAT_N] * dt,
-        "saturation_longest": es[ES_SAT_MAX] * dt,
-        "off_track_longest": es[ES_TRK_MAX] * dt,
-    }
-    status = task_verdict(status, counters, lim_spec)
-    signals = dict(getattr(ctrl, "signals", {})) if kind >= 0 else {}
-    return _to_result(sc, status, n, logs, signals, ref.dwells, counters)
+    prep = prepare(scenario, controller=controller, reference=reference, x0=x0)
+    return collect(run(prep, progress))
 
 
 def task_verdict(status: SimStatus, counters: dict[str, float], limits: Limits) -> SimStatus:
@@ -239,12 +306,12 @@ def _to_result(
     sc: Scenario,
     status: SimStatus,
     n: int,
-    logs: tuple[np.ndarray, ...],
+    logs: Logs,
     signals: dict[str, str],
     dwells: tuple[tuple[float, float], ...],
     counters: dict[str, float],
 ) -> Result:
-    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log = (a[:n] for a in logs)
+    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log = (a[:n] for a in logs)  # Logs order
     data: dict[str, np.ndarray] = {}
     for i, name in enumerate(ix.STATE_NAMES):
         data[name] = x_log[:, i]
