@@ -67,7 +67,7 @@ class CompiledController:
 
     @property
     def dispatch_step(self) -> Callable[..., None]:
-        """The kernel in the loop's calling convention (built once)."""
+        """The kernel in the loop's calling convention ``(kind, c, state, t, x, ref, cmd, aux)``."""
         if self._dispatch is None:
             self._dispatch = _adapt(self.step_kernel)
         return self._dispatch

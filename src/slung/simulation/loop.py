@@ -6,10 +6,9 @@ inside the loop. The loop can run to the end in one call (compiled controllers) 
 control sample and hand back to Python (``Timing.kind < 0``: a Python controller): both use this
 one loop, so the semantics are identical.
 
-Two entry points share one body: :func:`run_loop` for the built-ins (the dispatch of
-``control/dispatch.py`` baked in, cached on disk) and :func:`run_loop_with` for a user's compiled
-step (specialised on it, compiled once per process: numba cannot cache a kernel that takes a
-function).
+One body, two compilations: :func:`run_loop` for the built-ins (the dispatch of
+``control/dispatch.py`` baked in, cached on disk) and :func:`loop_for` for a user's compiled
+step (compiled once per process: numba cannot cache a kernel specialised on a function).
 
 Ground contact (docs/engine.md): the ground is the plane z = 0 for the vehicle's CG. A vehicle
 resting there stays put (velocities and rates zero) until a step would lift it. An airborne
@@ -20,6 +19,8 @@ vehicle reaching z <= 0 has landed if |vz| <= land_vz, horizontal speed <= land_
 from __future__ import annotations
 
 import math
+import types
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -43,11 +44,11 @@ __all__ = [
     "Scratch",
     "Timing",
     "integrate_open_loop",
+    "loop_for",
     "new_logs",
     "new_scratch",
     "rk4_step",
     "run_loop",
-    "run_loop_with",
 ]
 
 # limits array
@@ -198,12 +199,11 @@ def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> in
     return -1
 
 
-def _advance(
-    step, m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int
-) -> None:  # fmt: skip
+def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int) -> None:
     """Advance the closed loop from step es[ES_K] to k_end (at most), the end, or a terminal event.
 
-    ``step(kind, c, cstate, t, x, ref, cmd, aux)`` is the controller kernel. For kind >= 0 it is
+    ``_STEP(kind, c, cstate, t, x, ref, cmd, aux)`` is the controller kernel: for the built-ins
+    the dispatch; :func:`loop_for` compiles this body again with a user's. For kind >= 0 it is
     sampled every ctrl_every steps; for kind < 0 the loop returns at the next control sample
     with es[ES_K] there (except at k_stop), so that the caller can set cmd and call again (it
     shapes the reference itself then). Before a compiled controller's sample the reference
@@ -222,26 +222,41 @@ def _advance(
     thrusts = s.thrusts
     u = s.u
     failed = s.failed
+    k1 = s.k1
+    k2 = s.k2
+    k3 = s.k3
+    k4 = s.k4
+    xt = s.xt
+    kin = s.kin
+    c = m.c
+    cstate = st.cstate
+    ref_table = m.ref_table
+    fail_time = m.fail_time
+    shaper = m.shaper
+    shaper_state = st.shaper_state
+    cor = st.cor
     kind = tm.kind
     dt = tm.dt
     n_steps = tm.n_steps
+    ctrl_every = tm.ctrl_every
+    log_every = tm.log_every
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
-        evaluate_into(m.ref_table, t, ref)
-        if k % tm.ctrl_every == 0:
+        evaluate_into(ref_table, t, ref)
+        if k % ctrl_every == 0:
             if kind < 0 and k != k_stop:
                 break  # hand back to Python for an external controller sample
             if kind >= 0:
-                if m.shaper[A_ON] != 0.0:  # anti-swing on: the controller sees the shaped reference
+                if shaper[A_ON] != 0.0:  # anti-swing on: the controller sees the shaped reference
                     for i in range(NREF):
                         ref_c[i] = ref[i]
-                    shape_reference(m.shaper, st.shaper_state, x, ref_c, st.cor)
-                    step(kind, m.c, st.cstate, t, x, ref_c, cmd, aux)
+                    shape_reference(shaper, shaper_state, x, ref_c, cor)
+                    _STEP(kind, c, cstate, t, x, ref_c, cmd, aux)
                 else:
-                    step(kind, m.c, st.cstate, t, x, ref, cmd, aux)
+                    _STEP(kind, c, cstate, t, x, ref, cmd, aux)
         for i in range(4):
-            failed[i] = 1.0 if t >= m.fail_time[i] else 0.0
+            failed[i] = 1.0 if t >= fail_time[i] else 0.0
         if unmix_into(p, cmd, failed, thrusts) != 0:  # thrust limits, yaw first, failed rotors
             es[ES_SAT_N] += 1.0
             es[ES_SAT_RUN] += 1.0
@@ -261,11 +276,11 @@ def _advance(
             es[ES_TRK_MAX] = max(es[ES_TRK_MAX], es[ES_TRK_RUN])
         else:
             es[ES_TRK_RUN] = 0.0
-        if k % tm.log_every == 0:
+        if k % log_every == 0:
             _log(int(es[ES_NLOG]), t, st, s, p, logs)
             es[ES_NLOG] += 1.0
         h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-        rk4_step(x, u, h_rot, p, dt, xn, s.k1, s.k2, s.k3, s.k4, s.xt)
+        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
         k += 1
         status = -1
         if es[ES_ON_GROUND] != 0.0:
@@ -287,33 +302,29 @@ def _advance(
             for i in range(ix.NX):
                 x[i] = xn[i]
             if status < 0:
-                status = _check(x, p, lim, s.kin)
+                status = _check(x, p, lim, kin)
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)
             es[ES_DONE] = 1.0
             # final sample: the state where the run ended, inputs as last held
-            evaluate_into(m.ref_table, k * dt, ref)
+            evaluate_into(ref_table, k * dt, ref)
             _log(int(es[ES_NLOG]), k * dt, st, s, p, logs)
             es[ES_NLOG] += 1.0
     es[ES_K] = float(k)
 
 
-_advance_jit = njit(inline="always", error_model="numpy")(_advance)  # inlined into its callers
+_STEP = controller_step
+run_loop = njit(cache=True, error_model="numpy")(_advance)
+"""The loop with the built-in controllers (``Timing.kind`` their registry index, or < 0 for a
+Python controller), cached on disk; see ``_advance``."""
 
 
-@njit(cache=True, error_model="numpy")
-def run_loop(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int) -> None:
-    """The loop with the built-in controllers (``tm.kind`` their registry index, or < 0 for a
-    Python controller); see ``_advance``."""
-    _advance_jit(controller_step, m, tm, st, s, logs, k_stop, k_end)
-
-
-def run_loop_with(
-    step, m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int
-) -> None:  # fmt: skip
-    """The loop with a user's compiled ``step(kind, c, cstate, t, x, ref, cmd, aux)``; compiled
-    for that step on its first call in a process (not cached)."""
-    _advance_jit(step, m, tm, st, s, logs, k_stop, k_end)
+def loop_for(step) -> Callable[..., None]:
+    """The same loop compiled around a user's ``step(kind, c, cstate, t, x, ref, cmd, aux)``
+    (numba resolves ``_STEP`` when it compiles: one body, no function-typed argument, no copy).
+    Compiled on first use in each process, not cached."""
+    body = types.FunctionType(_advance.__code__, {**_advance.__globals__, "_STEP": step}, "run_loop_user")
+    return njit(error_model="numpy")(body)
 
 
 @njit(cache=True, error_model="numpy")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
@@ -38,10 +39,10 @@ from slung.simulation.loop import (
     Model,
     Scratch,
     Timing,
+    loop_for,
     new_logs,
     new_scratch,
     run_loop,
-    run_loop_with,
 )
 from slung.simulation.metrics import compute_metrics
 from slung.simulation.result import UNITS, Result
@@ -224,13 +225,9 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
     ctrl = prep.controller
     if tm.kind >= 0:
         chunk = tm.n_steps if progress is None else max(1, tm.n_steps // 50)
-        user = ctrl.dispatch_step if isinstance(ctrl, CompiledController) else None
+        loop = _user_loop(ctrl) if isinstance(ctrl, CompiledController) else run_loop
         while es[ES_DONE] == 0.0:
-            k_end = int(es[ES_K]) + chunk
-            if user is None:
-                run_loop(m, tm, st, s, logs, -1, k_end)
-            else:
-                run_loop_with(user, m, tm, st, s, logs, -1, k_end)
+            loop(m, tm, st, s, logs, -1, int(es[ES_K]) + chunk)
             if progress is not None:
                 progress(min(es[ES_K] * tm.dt, duration) / duration)
         return prep
@@ -247,6 +244,17 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         if progress is not None:
             progress(min(es[ES_K] * tm.dt, duration) / duration)
     return prep
+
+
+_USER_LOOPS: weakref.WeakKeyDictionary[CompiledController, Callable[..., None]] = weakref.WeakKeyDictionary()
+
+
+def _user_loop(ctrl: CompiledController) -> Callable[..., None]:
+    """The compiled loop around a user's kernel, built once per controller object."""
+    loop = _USER_LOOPS.get(ctrl)
+    if loop is None:
+        loop = _USER_LOOPS[ctrl] = loop_for(ctrl.dispatch_step)
+    return loop
 
 
 def collect(prep: Prepared) -> Result:
