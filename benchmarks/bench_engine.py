@@ -25,7 +25,7 @@ def _best(fn, repeats: int = REPEATS) -> float:
     return best
 
 
-def marginal_us_per_step(slung, sc) -> tuple[float, float]:
+def marginal_us_per_step(slung, sc, make_controller=None) -> tuple[float, float]:
     """(end-to-end us/step of ``simulate``, marginal us/step): the marginal cost is the
     difference between a run and one twice as long, so the fixed cost of building the
     result (xarray, metrics) cancels."""
@@ -35,8 +35,9 @@ def marginal_us_per_step(slung, sc) -> tuple[float, float]:
         data = sc.model_dump()
         data["duration"] = duration
         s2 = Scenario.from_dict(data)
-        slung.simulate(s2)
-        return _best(lambda: slung.simulate(s2))
+        ctrl = make_controller(s2) if make_controller else None
+        slung.simulate(s2, controller=ctrl)  # compile (a user's kernel: once per process)
+        return _best(lambda: slung.simulate(s2, controller=ctrl))
 
     t1 = timed(sc.duration)
     t2 = timed(2 * sc.duration)
@@ -113,6 +114,30 @@ def main() -> None:
         total, marginal = marginal_us_per_step(slung, sc)
         print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step  "
               f"({total * 60:.1f} ms for 60 s, {total * 1e-3:.2e} s wall per simulated s)")  # fmt: skip
+    from slung.control import CompiledController
+    from slung.control.flc import FLCController, flc_step
+
+    def user_flc(sc):  # the FLC's own kernel, handed in as a user's compiled controller
+        f = FLCController(sc.nominal_params, sc.controller.gains, sc.control_period)
+        return CompiledController(flc_step, f.parameters(), f.init(sc.nominal_params), f.signals)
+
+    def python_flc(sc):  # the same kernel, sampled from Python each step
+        f = FLCController(sc.nominal_params, sc.controller.gains, sc.control_period)
+
+        class FromPython:
+            def init(self, params):
+                return f.init(params)
+
+            def step(self, state, t, x, ref):
+                return f.step(state, t, x, ref)
+
+        return FromPython()
+
+    short = Scenario.from_dict({**flc.model_dump(), "duration": 6.0})
+    for label, sc, make in (("FLC as a CompiledController", flc, user_flc),
+                            ("FLC from Python (6 s flight)", short, python_flc)):  # fmt: skip
+        total, marginal = marginal_us_per_step(slung, sc, make)
+        print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step")
     print(f"  first-call compile (cold cache)     : {first_call_compile_seconds():7.2f} s")
     print(f"  second process start-up, warm cache : {warm_start_seconds():7.2f} s (import + 1 s hover)")
 

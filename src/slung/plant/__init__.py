@@ -1,4 +1,9 @@
-"""The coupled quadrotor + slung-load plant (physics.md section B)."""
+"""The coupled quadrotor + slung-load plant (physics.md section B).
+
+Contract: ``dynamics(t, x, u, params, wind=None, force=None)`` (Python) and the kernel
+``coupled.deriv_h(x, u, h_rot, p, out)`` over flat arrays (``layout.py``: state, inputs, the
+plant array with its disturbance slots); the mixer and thrust limits (``rotors.py``); load
+kinematics and hook-frame angles (``load.py``). Imports only ``slung.params``."""
 
 from slung.plant.layout import INPUT_NAMES, STATE_NAMES
 from slung.plant.load import cable_direction, from_hook_angles, to_hook_angles
