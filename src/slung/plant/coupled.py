@@ -28,23 +28,36 @@ from numba import njit
 from slung.plant import layout as ix
 from slung.plant.rotors import net_rotor_momentum
 
-__all__ = ["deriv", "deriv_h", "load_force_into", "load_height", "load_kinematics"]
+__all__ = [
+    "deriv",
+    "deriv_h",
+    "load_force_into",
+    "load_height",
+    "load_kinematics",
+    "rotation_entries",
+    "rotation_from_trig",
+]
 
 
 @njit(cache=True, error_model="numpy")
-def rotation_entries(phi: float, theta: float, psi: float) -> tuple[float, ...]:
-    """R = Rz(psi) Ry(theta) Rx(phi), body -> inertial (physics.md section 0), row by row."""
-    cph = math.cos(phi)
-    sph = math.sin(phi)
-    cth = math.cos(theta)
-    sth = math.sin(theta)
-    cps = math.cos(psi)
-    sps = math.sin(psi)
+def rotation_from_trig(
+    cph: float, sph: float, cth: float, sth: float, cps: float, sps: float
+) -> tuple[float, ...]:  # fmt: skip
+    """R = Rz(psi) Ry(theta) Rx(phi) row by row from the angles' cosines and sines (physics.md
+    section 0). Pure arithmetic: its ``py_func`` also works elementwise on numpy arrays."""
     return (
         cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph,
         sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph,
         -sth, cth * sph, cth * cph,
     )  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def rotation_entries(phi: float, theta: float, psi: float) -> tuple[float, ...]:
+    """R = Rz(psi) Ry(theta) Rx(phi), body -> inertial (physics.md section 0), row by row."""
+    return rotation_from_trig(
+        math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    )
 
 
 @njit(cache=True, error_model="numpy")

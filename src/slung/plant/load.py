@@ -16,20 +16,20 @@ from __future__ import annotations
 import numpy as np
 
 from slung.plant import layout as ix
+from slung.plant.coupled import rotation_from_trig
 
 __all__ = ["cable_direction", "from_hook_angles", "to_hook_angles"]
 
 
 def _rot(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np.ndarray:
-    cph, sph = np.cos(phi), np.sin(phi)
-    cth, sth = np.cos(theta), np.sin(theta)
-    cps, sps = np.cos(psi), np.sin(psi)
-    rows = [
-        [cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph],
-        [sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph],
-        [-sth, cth * sph, cth * cph],
-    ]
-    return np.moveaxis(np.array([[np.asarray(e, dtype=float) for e in r] for r in rows]), (0, 1), (-2, -1))
+    """R for arrays of angles, shape (..., 3, 3): the plant kernel's entries, elementwise."""
+    entries = getattr(rotation_from_trig, "py_func", rotation_from_trig)(
+        np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
+    )
+    shape = np.broadcast(phi, theta, psi).shape
+    return np.stack([np.broadcast_to(np.asarray(e, dtype=float), shape) for e in entries], axis=-1).reshape(
+        (*shape, 3, 3)
+    )
 
 
 def cable_direction(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
