@@ -70,27 +70,6 @@ def test_scenarios_lists_bundled_with_descriptions():
     assert "hover" in res.output and "takeoff" in res.output and "Take off" in res.output
 
 
-@pytest.mark.parametrize(
-    ("text", "needle"),
-    [
-        ("duration = 5.0\n[params]\nm = -3.0\n", "params.m: must be > 0"),
-        ("duration = 5.0\n[params]\nL = -2.0\n", "params.L: must be > 0"),
-        ("duration = 5.0\nspeed = 3\n", "speed: unknown key"),
-        ("duration = [5.0\n", "cannot read scenario"),
-        ("duration = 5.0\n[controller]\nkind = 'pid'\n", "controller"),
-    ],
-)
-def test_bad_scenario_is_one_line_error_and_writes_nothing(tmp_path, text, needle):
-    bad = tmp_path / "bad.toml"
-    bad.write_text(text)
-    out = tmp_path / "out"
-    res = runner.invoke(app, ["run", str(bad), "--out", str(out)])
-    assert res.exit_code == 2
-    assert needle in res.output
-    assert res.output.strip().count("\n") == 0 and "Traceback" not in res.output
-    assert not out.exists()
-
-
 def _relaxed(change: str) -> str:
     from importlib import resources
 
@@ -103,6 +82,12 @@ def _relaxed(change: str) -> str:
 @pytest.mark.parametrize(
     ("text", "needle"),
     [
+        ("duration = 5.0\n[params]\nm = -3.0\n", "params.m: must be > 0"),
+        ("duration = 5.0\n[params]\nL = -2.0\n", "params.L: must be > 0"),
+        ("duration = 5.0\nspeed = 3\n", "speed: unknown key"),
+        ("duration = [5.0\n", "cannot read scenario"),
+        ("duration = 5.0\n[controller]\nkind = 'pid'\n", "controller"),
+        # inputs that once hung or ended in a traceback
         ("duration = 0.0004\n", "duration: must be at least one step"),
         ("duration = 5.0\n[params]\ng = 0.0\n[controller]\nkind = 'flc'\n", "needs gravity (g > 0)"),
         ("duration = 5.0\n[params]\ng = 0.0\n[antiswing]\nenabled = true\n", "antiswing: needs gravity"),
@@ -112,7 +97,7 @@ def _relaxed(change: str) -> str:
         ("duration = 1e9\n[initial]\nposition = [0.0, 0.0, 5.0]\n", "shorten duration or raise log_period"),
     ],
 )
-def test_inputs_that_once_hung_or_traced_back_are_one_line_errors(tmp_path, text, needle):
+def test_bad_scenario_is_one_line_error_and_writes_nothing(tmp_path, text, needle):
     bad = tmp_path / "bad.toml"
     bad.write_text(text)
     out = tmp_path / "out"

@@ -57,6 +57,8 @@ class ControllerSpec(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
     needs_rotor_failure: ClassVar[bool] = False
+    controller: ClassVar[type]
+    """The controller class :meth:`build` makes: ``controller(nominal, gains, control_period)``."""
 
     nominal: dict[str, Any] = Field(
         default_factory=dict,
@@ -70,4 +72,4 @@ class ControllerSpec(BaseModel):
 
     def build(self, nominal: Params, control_period: float, failure: RotorFailureInfo | None) -> Controller:
         """The controller on its nominal parameters (``failure``: the scenario's rotor failure)."""
-        raise NotImplementedError  # pragma: no cover - every built-in spec defines it
+        return self.controller(nominal, self.gains, control_period)

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from slung.control.base import ControllerSpec, RotorFailureInfo
+from slung.control.base import ControllerSpec
 from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
@@ -425,10 +425,6 @@ class FLCController(KernelController):
 class FLCSpec(ControllerSpec):
     """``[controller] kind = "flc"``: the thesis's two-loop FLC (section 4.1)."""
 
+    controller = FLCController
     kind: Literal["flc"] = "flc"
     gains: FLCGains = Field(default_factory=FLCGains)
-
-    def build(
-        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
-    ) -> FLCController:
-        return FLCController(nominal, self.gains, control_period)

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
-from slung.control.base import ControllerSpec, RotorFailureInfo
+from slung.control.base import ControllerSpec
 from slung.control.kernel import KernelController
 from slung.params import Params
 from slung.plant import layout as ix
@@ -103,8 +103,10 @@ class HoverController(KernelController):
     step_kernel = staticmethod(hover_step)
     signals: ClassVar[dict[str, str]] = {"phi_d": "rad", "theta_d": "rad"}
 
-    def __init__(self, nominal: Params, gains: HoverGains | None = None) -> None:
-        self.nominal = nominal
+    def __init__(
+        self, nominal: Params, gains: HoverGains | None = None, control_period: float = 1e-3
+    ) -> None:
+        self.nominal = nominal  # (the hover law has no filter: the control period does not enter)
         self.gains = gains or HoverGains()
 
     def parameters(self) -> np.ndarray:
@@ -133,10 +135,6 @@ class HoverController(KernelController):
 class HoverSpec(ControllerSpec):
     """``[controller] kind = "hover"``: the simple position hold that exercises the engine."""
 
+    controller = HoverController
     kind: Literal["hover"] = "hover"
     gains: HoverGains = Field(default_factory=HoverGains)
-
-    def build(
-        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
-    ) -> HoverController:
-        return HoverController(nominal, self.gains)

@@ -29,7 +29,7 @@ from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
 from slung.control import flc
-from slung.control.base import ControllerSpec, RotorFailureInfo
+from slung.control.base import ControllerSpec
 from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
 from slung.control.kernel import KernelController
 from slung.control.nn import forward, update
@@ -240,10 +240,6 @@ class NNFLCController(KernelController):
 class NNFLCSpec(ControllerSpec):
     """``[controller] kind = "nnflc"``: the thesis's NN-FLC (section 4.2), learning online."""
 
+    controller = NNFLCController
     kind: Literal["nnflc"] = "nnflc"
     gains: NNFLCGains = Field(default_factory=NNFLCGains)
-
-    def build(
-        self, nominal: Params, control_period: float, failure: RotorFailureInfo | None
-    ) -> NNFLCController:
-        return NNFLCController(nominal, self.gains, control_period)
