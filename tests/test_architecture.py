@@ -20,6 +20,7 @@ LAYERS = {
     "slung.status": 0,
     "slung.plant": 1,
     "slung.trajectory": 2,
+    "slung.wind": 2,
     "slung.control": 3,
     "slung.scenarios": 4,
     "slung.scenario": 4,

@@ -103,7 +103,7 @@ def ftc_step(
     nu_z = altitude_force(c, x, ref, 1.0, 0.0)
     u = max(nu_z / (cph * cth), 0.0)
     # outer loop with the measured psi; the tilt command rotates at the yaw rate
-    phi_d, theta_d = outer_loop(c, x, ref, u, nu_z)
+    phi_d, theta_d = outer_loop(c, x, ref, u, nu_z, 0.0, 0.0)
     dphi_d = theta_d * dpsi
     dtheta_d = -phi_d * dpsi
     ddphi_d = -phi_d * dpsi * dpsi

@@ -61,7 +61,8 @@ F_SPIN = 26  # 4 entries
 (F_KPO, F_KDO, F_TILT, F_UFLOOR, F_EXACT, F_SIGN) = range(38, 44)
 (F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS, F_MASSFREE) = range(44, 51)
 (F_YRATE, F_YACC) = (51, 52)
-NCP_FLC = 53
+(F_KI, F_KIZ, F_IMAX) = (53, 54, 55)
+NCP_FLC = 56
 
 YAW_AUTHORITY_SHARE = 0.4
 """Share of the hover yaw torque d M g that the yaw reference's acceleration may ask for by
@@ -71,7 +72,8 @@ default; the rest is left to the yaw feedback and the rotational drag (docs/cont
 S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = range(5)
 S_TPREV = 5  # 4 entries
 S_PSIF, S_DPSIF = 9, 10
-NS_FLC = 11
+S_IX, S_IY, S_IZ = 11, 12, 13  # outer-loop integrals of the position errors [m s]
+NS_FLC = 14
 
 
 class FLCGains(BaseModel):
@@ -103,6 +105,13 @@ class FLCGains(BaseModel):
     tilt_rate_max: float = Field(1.0, gt=0, description="rate limit of the filtered phi_d, theta_d [rad/s]")
     tilt_acc_max: float = Field(
         1.2, gt=0, description="acceleration limit of the filtered phi_d, theta_d [rad/s^2]"
+    )
+    Ki: float = Field(
+        0.0, ge=0, lt=2.0, description="outer-loop integral gain on x, y [1/s^3] (0: the thesis's PD)"
+    )
+    Ki_z: float = Field(0.0, ge=0, description="integral gain on altitude [1/s^3] (0: none)")
+    integral_max: float = Field(
+        3.0, gt=0, description="anti-windup: largest acceleration an integral may demand [m/s^2]"
     )
     yaw_rate_max: float = Field(0.5, gt=0, description="rate limit of the filtered yaw reference [rad/s]")
     yaw_acc_max: float | None = Field(
@@ -145,16 +154,19 @@ def _limit2(a: float, b: float, limit: float) -> tuple[float, float]:
 
 
 @njit(cache=True, error_model="numpy")
-def outer_loop(c: np.ndarray, x: np.ndarray, ref: np.ndarray, u: float, nu_z: float) -> tuple[float, float]:
-    """(phi_d, theta_d) [rad] from the x, y errors (eq. 4.19 or the exact form of C3)."""
+def outer_loop(
+    c: np.ndarray, x: np.ndarray, ref: np.ndarray, u: float, nu_z: float, ai_x: float, ai_y: float
+) -> tuple[float, float]:  # fmt: skip
+    """(phi_d, theta_d) [rad] from the x, y errors (eq. 4.19 or the exact form of C3); (ai_x,
+    ai_y) an acceleration added to the demand [m/s^2] (the FLC's integral action, else 0)."""
     M = c[F_M]
     kp = c[F_KPO]
     kd = c[F_KDO]
     # a = x_dd_d - Kd_o e_dot - Kp_o e (eq. 4.19), with the position term written as a velocity
     # demand (Kp_o / Kd_o) e limited to v_max: identical for small errors, no overshoot on steps
     vx, vy = _limit2(-kp / kd * (x[ix.X] - ref[0]), -kp / kd * (x[ix.Y] - ref[1]), c[F_VMAX])
-    ax = ref[8] + kd * (ref[4] + vx - x[ix.VX])
-    ay = ref[9] + kd * (ref[5] + vy - x[ix.VY])
+    ax = ref[8] + kd * (ref[4] + vx - x[ix.VX]) + ai_x
+    ay = ref[9] + kd * (ref[5] + vy - x[ix.VY]) + ai_y
     if c[F_MASSFREE] != 0.0:
         # the mass the thrust accelerates, estimated from the thrust itself: near hover
         # u = M g, so M / u = 1 / g whatever the true mass (used by the NN-FLC)
@@ -345,6 +357,31 @@ def altitude_force(c: np.ndarray, x: np.ndarray, ref: np.ndarray, sign: float, e
 
 
 @njit(cache=True, error_model="numpy")
+def integral_action(
+    c: np.ndarray, state: np.ndarray, x: np.ndarray, ref: np.ndarray
+) -> tuple[float, float, float]:
+    """Outer-loop integral action (a product extension, off by default): the accelerations
+    Ki int(e_x), Ki int(e_y), Ki_z int(e_z) [m/s^2], e = reference - position; each integral is
+    clamped so its demand stays within integral_max (anti-windup). Advances the integrals by one
+    control period."""
+    if c[F_KI] == 0.0 and c[F_KIZ] == 0.0:
+        return 0.0, 0.0, 0.0
+    ts = c[F_TS]
+    ax = ay = az = 0.0
+    if c[F_KI] != 0.0:
+        lim = c[F_IMAX] / c[F_KI]
+        state[S_IX] = max(-lim, min(lim, state[S_IX] + ts * (ref[0] - x[ix.X])))
+        state[S_IY] = max(-lim, min(lim, state[S_IY] + ts * (ref[1] - x[ix.Y])))
+        ax = c[F_KI] * state[S_IX]
+        ay = c[F_KI] * state[S_IY]
+    if c[F_KIZ] != 0.0:
+        lim = c[F_IMAX] / c[F_KIZ]
+        state[S_IZ] = max(-lim, min(lim, state[S_IZ] + ts * (ref[2] - x[ix.Z])))
+        az = c[F_KIZ] * state[S_IZ]
+    return ax, ay, az
+
+
+@njit(cache=True, error_model="numpy")
 def flc_step(
     c: np.ndarray, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
     aux: np.ndarray,
@@ -352,9 +389,10 @@ def flc_step(
     """One FLC sample: cmd = (u, tau_p, tau_q, tau_r); aux[0:2] = (phi_d, theta_d)."""
     sign = c[F_SIGN]
     cphcth = math.cos(x[ix.PHI]) * math.cos(x[ix.THETA])
-    nu_z = altitude_force(c, x, ref, sign, 0.0)
+    ai_x, ai_y, ai_z = integral_action(c, state, x, ref)
+    nu_z = altitude_force(c, x, ref, sign, c[F_M] * ai_z)
     u = max(nu_z / cphcth, 0.0)  # U3: u = F_z / (c_phi c_theta)
-    phi_d, theta_d = outer_loop(c, x, ref, u, nu_z)
+    phi_d, theta_d = outer_loop(c, x, ref, u, nu_z, ai_x, ai_y)
     if state[S_INIT] == 0.0:
         state[S_INIT] = 1.0
         state[S_PHIF] = phi_d
@@ -400,6 +438,7 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
     if yaw_acc is None:  # of the yaw torque at hover, d (T1 + T3 - T2 - T4) at most d M g, 40 %
         yaw_acc = YAW_AUTHORITY_SHARE * nominal.d * nominal.total_mass * nominal.g / nominal.Izz
     c[F_YACC] = yaw_acc
+    c[F_KI], c[F_KIZ], c[F_IMAX] = gains.Ki, gains.Ki_z, gains.integral_max
     return c
 
 

@@ -111,7 +111,7 @@ def nnflc_step(
     sign = c[F_SIGN]
     # the thrust and its vertical part nu_z are known only after the network's pass: the outer
     # loop uses the previous sample's (the exact tilt form needs nu_z, C3)
-    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV])
+    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV], 0.0, 0.0)
     if s[S_INIT] == 0.0:
         s[S_INIT] = 1.0
         s[S_PHIF] = phi_d

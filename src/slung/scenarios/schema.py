@@ -21,6 +21,7 @@ from slung.control.hover import HoverSpec
 from slung.control.registry import SPECS
 from slung.params import Params, ParamsError, format_validation_error
 from slung.trajectory import Reference, eight, hold, route, square
+from slung.wind import WindSpec
 
 __all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "load"]
 
@@ -216,6 +217,7 @@ class Scenario(BaseModel):
     events: Events = Field(default_factory=Events)
     limits: Limits = Field(default_factory=Limits)
     antiswing: AntiSwingSpec = Field(default_factory=AntiSwingSpec)
+    wind: WindSpec | None = Field(None, description="steady air, gusts, turbulence (docs/wind.md)")
     report: ReportSpec = Field(default_factory=ReportSpec)
 
     @model_validator(mode="after")

@@ -33,6 +33,7 @@ from slung.plant.coupled import deriv_h, load_force_into, load_height, load_kine
 from slung.plant.rotors import CLIP_TOL, mix_into, net_rotor_momentum, unmix_into
 from slung.status import SimStatus
 from slung.trajectory.segments import NREF, evaluate_into
+from slung.wind.field import W_VARY, write_wind
 
 __all__ = [
     "ES",
@@ -90,6 +91,8 @@ class Model(NamedTuple):
     fail_time: np.ndarray  # (4,) failure time of each rotor [s], inf: never
     lim: np.ndarray  # limits (LIM)
     shaper: np.ndarray  # anti-swing parameters (control.antiswing)
+    wind: np.ndarray  # wind parameters (wind.field)
+    wind_table: np.ndarray  # (n, 3) gusts and turbulence on the run's step [m/s]
 
 
 class Timing(NamedTuple):
@@ -145,6 +148,7 @@ class Logs(NamedTuple):
     ref: np.ndarray
     aux: np.ndarray
     cor: np.ndarray
+    wind: np.ndarray  # air at the vehicle, then at the load [m/s]
 
 
 def new_scratch() -> Scratch:
@@ -158,6 +162,7 @@ def new_logs(n_log: int, n_aux: int) -> Logs:
     return Logs(
         np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
         np.zeros((n_log, 3)), np.zeros((n_log, NREF)), np.zeros((n_log, n_aux)), np.zeros((n_log, 2)),
+        np.zeros((n_log, 6)),
     )  # fmt: skip
 
 
@@ -235,6 +240,8 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     shaper = m.shaper
     shaper_state = st.shaper_state
     cor = st.cor
+    wind = m.wind
+    wind_table = m.wind_table
     kind = tm.kind
     dt = tm.dt
     n_steps = tm.n_steps
@@ -269,6 +276,13 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                 es[ES_LIM_N] += 1.0
                 break
         mix_into(p, thrusts, u)
+        if wind[W_VARY] != 0.0:  # gusts, turbulence: the air at the vehicle and at the load now
+            if p[ix.P_LOAD] != 0.0:
+                load_kinematics(x, p, kin)
+            else:
+                for i in range(3):
+                    kin[i] = x[i]
+            write_wind(wind, wind_table, t, x, kin, p)
         # tracking against the nominal reference (not the anti-swing's shaped one)
         e2 = (x[ix.X] - ref[0]) ** 2 + (x[ix.Y] - ref[1]) ** 2 + (x[ix.Z] - ref[2]) ** 2
         if e2 > lim[LIM_TRACK] * lim[LIM_TRACK]:
@@ -346,6 +360,8 @@ def _log(j: int, t: float, st: LoopState, s: Scratch, p: np.ndarray, logs: Logs)
     load_force_into(st.x, s.u, p, s.xd, s.w, s.fl)
     for i in range(3):
         logs.F[j, i] = s.fl[i]
+    for i in range(6):
+        logs.wind[j, i] = p[ix.P_DIST + i]
 
 
 @njit(cache=True, error_model="numpy")

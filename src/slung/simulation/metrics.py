@@ -80,6 +80,9 @@ UNITS = {
     "time_saturated": "s",
     "saturation_longest": "s",
     "off_track_longest": "s",
+    "wind_mean": "m/s",
+    "wind_rms": "m/s",
+    "wind_peak": "m/s",
 }
 
 
@@ -103,6 +106,13 @@ def quasi_static_angle(
     return np.arctan2(np.hypot(f[:, 0], f[:, 1]), f[:, 2])
 
 
+def _wind(ds: xr.Dataset, prefix: str) -> np.ndarray | None:
+    """The logged air velocity (n, 3) at the vehicle (``wind_``) or the load (``wind_L_``)."""
+    if f"{prefix}x" not in ds:
+        return None
+    return np.stack([ds[f"{prefix}{c}"].values for c in "xyz"], axis=1)
+
+
 def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(a**2)))
 
@@ -114,7 +124,8 @@ def _swing_metrics(
     swing = swing_angle(ds["phiL"].values, ds["thetaL"].values)
     acc = np.stack([ds[n].values for n in ("ax_ref", "ay_ref", "az_ref")], axis=1)
     vel = np.stack([ds[n].values for n in ("vx_ref", "vy_ref", "vz_ref")], axis=1)
-    qs = quasi_static_angle(acc, vel, params)
+    wind = _wind(ds, "wind_L_")
+    qs = quasi_static_angle(acc, vel, params, wind)
     out = {
         "swing_rms": _rms(swing),
         "swing_peak": float(np.max(swing)),
@@ -178,6 +189,12 @@ def compute_metrics(
     }
     if params.load_attached:
         out.update(_swing_metrics(ds, params, dwells, window))
+    wind = _wind(ds, "wind_")
+    if wind is not None:  # the air the vehicle met: mean (magnitude of), RMS about it, peak
+        mean = wind.mean(axis=0)
+        out["wind_mean"] = float(np.linalg.norm(mean))
+        out["wind_rms"] = float(np.sqrt(np.mean(np.sum((wind - mean) ** 2, axis=1))))
+        out["wind_peak"] = float(np.max(np.linalg.norm(wind, axis=1)))
     out.update(counters or {})
     return out
 

@@ -25,6 +25,8 @@ UNITS = {
     "vx_ref": "m/s", "vy_ref": "m/s", "vz_ref": "m/s", "dpsi_ref": "rad/s",
     "ax_ref": "m/s^2", "ay_ref": "m/s^2", "az_ref": "m/s^2", "ddpsi_ref": "rad/s^2",
     "x_cor": "m", "y_cor": "m",
+    "wind_x": "m/s", "wind_y": "m/s", "wind_z": "m/s", "wind_L_x": "m/s", "wind_L_y": "m/s",
+    "wind_L_z": "m/s",
 }  # fmt: skip
 """Units of the logged plant, reference and anti-swing signals; a controller's own signals
 carry theirs (``signals``)."""

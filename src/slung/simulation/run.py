@@ -21,7 +21,7 @@ from slung.control.compiled import CompiledController
 from slung.control.registry import kind_of
 from slung.plant import layout as ix
 from slung.plant.load import to_hook_angles
-from slung.plant.model import params_array
+from slung.plant.model import params_array, with_disturbance
 from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
 from slung.simulation.loop import (
     ES_DONE,
@@ -49,6 +49,7 @@ from slung.simulation.result import UNITS, Result
 from slung.status import SimStatus
 from slung.trajectory import REF_NAMES, Reference
 from slung.trajectory.segments import evaluate_into
+from slung.wind import WindField
 
 __all__ = [
     "Prepared",
@@ -203,9 +204,14 @@ def prepare(
         rotor, time = sc.rotor_failure
         fail_time[rotor - 1] = time
     shaper = AntiSwing(sc.antiswing, sc.nominal_params, sc.control_period)
+    p = params_array(sc.params)
+    floor = sc.wind.airspeed_min if sc.wind is not None else 1.0
+    wind = WindField(sc.wind, sc.duration, dt, margin=(sc.params.L + 1.0) / floor + 1.0)
+    if wind.on:  # steady air now; gusts and turbulence the loop writes each step
+        p = with_disturbance(p, wind=np.concatenate([wind.at(0.0)[0], wind.at(0.0)[0]]))
     model = Model(
-        params_array(sc.params), c, np.ascontiguousarray(ref.table, dtype=float), fail_time,
-        _limits_array(sc.limits), shaper.parameters(),
+        p, c, np.ascontiguousarray(ref.table, dtype=float), fail_time, _limits_array(sc.limits),
+        shaper.parameters(), wind.params, np.ascontiguousarray(wind.table),
     )  # fmt: skip
     timing = Timing(max(kind, 0) if compiled else -1, dt, n_steps, round(sc.control_period / dt), log_every)
     es = np.zeros(NES)
@@ -319,7 +325,7 @@ def _to_result(
     dwells: tuple[tuple[float, float], ...],
     counters: dict[str, float],
 ) -> Result:
-    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log = (a[:n] for a in logs)  # Logs order
+    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log, wind_log = (a[:n] for a in logs)
     data: dict[str, np.ndarray] = {}
     for i, name in enumerate(ix.STATE_NAMES):
         data[name] = x_log[:, i]
@@ -342,6 +348,9 @@ def _to_result(
     if sc.antiswing.enabled:
         data["x_cor"] = cor_log[:, 0]
         data["y_cor"] = cor_log[:, 1]
+    if sc.wind is not None:
+        for i, name in enumerate(("wind_x", "wind_y", "wind_z", "wind_L_x", "wind_L_y", "wind_L_z")):
+            data[name] = wind_log[:, i]
     ds = xr.Dataset(
         {k: ("time", v, {"units": units.get(k, "")}) for k, v in data.items()},
         coords={"time": ("time", t_log, {"units": "s"})},

@@ -1,0 +1,108 @@
+"""Wind: the turbulence's statistics at any step, steady wind on the load, gusts, replay."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.signal import welch
+
+import slung
+from conftest import variant
+from slung.wind import WindField, WindSpec
+from slung.wind.turbulence import SEVERITY_W20, dryden_psd, scales, turbulence_series
+
+
+def test_low_altitude_scales_and_intensities_follow_the_standard():
+    """At h = 10 m: L_u = 67 m, L_w = 10 m; sigma_w / sigma_u = 0.77 / 1.46, 1.54 / 2.91,
+    2.31 / 4.37 m/s (light, moderate, severe)."""
+    expected = {"light": (0.77, 1.46), "moderate": (1.54, 2.91), "severe": (2.31, 4.37)}
+    for severity, (sw, su) in expected.items():
+        L, sigma = scales(10.0, SEVERITY_W20[severity])
+        assert L[0] == pytest.approx(67.4, abs=0.1) and L[2] == pytest.approx(10.0)
+        assert sigma[2] == pytest.approx(sw, abs=0.01) and sigma[0] == pytest.approx(su, abs=0.01)
+
+
+@pytest.mark.parametrize("dt", [1e-3, 5e-3, 2e-2])
+def test_dryden_rms_and_spectrum_do_not_depend_on_the_step(dt):
+    """RMS within 10 % of sigma, and the power in two bands within 10 % of the Dryden spectrum,
+    at 1, 5 and 20 ms (3000 s of moderate turbulence at V = 40 m/s: 1800 correlation times of
+    u, so the estimates' own scatter, measured over seeds, stays below 3 % (RMS) and 8 % (bands))."""
+    L, sigma = scales(10.0, SEVERITY_W20["moderate"])
+    V = 40.0
+    x = turbulence_series("dryden", sigma, L, V, dt, round(3000.0 / dt), np.random.default_rng(0))
+    assert x.std(axis=0) == pytest.approx(sigma, rel=0.1)
+    for c in range(3):
+        f, P = welch(x[:, c], fs=1.0 / dt, nperseg=round(50.0 / dt))
+        omega, P_omega = 2.0 * math.pi * f, P / (2.0 * math.pi)  # per rad/s, one-sided
+        for lo, hi in ((0.1, 1.0), (1.0, 5.0)):  # Hz
+            band = (f >= lo) & (f < hi)
+            measured = np.trapezoid(P_omega[band], omega[band])
+            model = np.trapezoid(dryden_psd(omega[band], sigma[c], L[c], V, c), omega[band])
+            assert measured == pytest.approx(model, rel=0.1), (c, lo)
+
+
+def test_von_karman_has_the_intensity_too():
+    L, sigma = scales(10.0, SEVERITY_W20["light"])
+    x = turbulence_series("von_karman", sigma, L, 20.0, 5e-3, 400_000, np.random.default_rng(1))
+    assert x.std(axis=0) == pytest.approx(sigma, rel=0.1)
+
+
+def test_the_same_seed_gives_the_same_wind_bit_for_bit():
+    spec = {"seed": 3, "steady": [4.0, 0.0, 0.0], "turbulence": {"severity": "light"}}
+    a = WindField(WindSpec(**spec), 30.0, 1e-3).table
+    b = WindField(WindSpec(**spec), 30.0, 1e-3).table
+    c = WindField(WindSpec(**{**spec, "seed": 4}), 30.0, 1e-3).table
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+
+
+def test_a_gust_is_one_minus_cosine_and_the_load_meets_it_later_downwind():
+    spec = WindSpec(
+        steady=(5.0, 0.0, 0.0), gust=[{"start": 2.0, "duration": 4.0, "amplitude": (0.0, 3.0, 0.0)}]
+    )
+    field = WindField(spec, 10.0, 1e-3)
+    w = field.at(np.array([1.0, 3.0, 4.0, 7.0]))
+    assert w[:, 0] == pytest.approx([5.0] * 4)
+    assert w[:, 1] == pytest.approx([0.0, 1.5, 3.0, 0.0], abs=1e-9)
+    # 2.5 m downwind the air arrives 2.5 / 5 = 0.5 s later
+    assert field.at(4.5, 2.5)[0] == pytest.approx(field.at(4.0)[0], abs=1e-9)
+
+
+def test_steady_wind_trails_the_load_at_the_drag_angle():
+    """3 m/s on the thesis load: atan(1/2 rho S_L |w|^2 / (m_L g)) = 23.77 deg downwind."""
+    r = slung.simulate("hover-wind-load")
+    p = r.params
+    expected = math.atan(0.5 * p.rho * p.S_L * 3.0**2 / (p.m_L * p.g))
+    assert r.status is slung.SimStatus.COMPLETED
+    assert r["phiL"][-1] == pytest.approx(expected, abs=1e-4)  # +phiL: toward +x, downwind
+    assert abs(r["thetaL"][-1]) < 1e-6
+    assert np.all(r["wind_L_x"] == 3.0) and r.dataset["wind_x"].attrs["units"] == "m/s"
+    m = r.metrics()
+    assert m["wind_mean"] == pytest.approx(3.0) and m["wind_rms"] == 0.0
+    assert math.degrees(m["swing_qs_peak"]) == pytest.approx(
+        math.degrees(expected), abs=0.01
+    )  # with the wind
+
+
+def test_integral_action_holds_position_in_a_steady_wind_and_pd_does_not():
+    r = slung.simulate("hover-wind-steady")
+    t = r.time
+    err = np.sqrt((r["x"] - r["x_ref"]) ** 2 + (r["y"] - r["y_ref"]) ** 2 + (r["z"] - r["z_ref"]) ** 2)
+    assert r.status is slung.SimStatus.COMPLETED
+    assert np.max(err[t > 20.0]) <= 0.05
+    pd = slung.simulate(variant("hover-wind-steady", controller={"kind": "flc"}))
+    # without it the FLC settles where its PD balances the drag k_t w: M Kp_o e = k_t w
+    p, g = pd.params, slung.scenarios.load("hover-wind-steady").controller.gains
+    assert pd["x"][-1] == pytest.approx(p.k_t * 5.0 / (p.total_mass * g.Kp_o), rel=0.02)
+
+
+def test_turbulence_is_logged_and_reaches_the_load():
+    wind = {"seed": 1, "steady": [3.0, 0.0, 0.0], "turbulence": {"severity": "light"}}
+    sc = variant("hover-wind-load", duration=10.0, wind=wind)
+    r = slung.simulate(sc)
+    assert r.metrics()["wind_rms"] > 0.3
+    assert not np.array_equal(r["wind_x"], r["wind_L_x"])
+    # the load trails 0.8 m downwind: it meets the vehicle's air about 0.27 s (27 samples) later
+    lag = [np.corrcoef(r["wind_x"][: -k or None], r["wind_L_x"][k:])[0, 1] for k in range(60)]
+    assert 20 <= int(np.argmax(lag)) <= 35 and max(lag) > 0.95
