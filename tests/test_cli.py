@@ -59,6 +59,7 @@ def test_reproduce_writes_report(tmp_path):
             numbers.update(nums)
     assert {f"5.{i}" for i in range(1, 96)} <= numbers  # all of chapter 5
     assert summary["square-flc-load"]["swing_qs_rms"] > 0.0 and "after-stop residual" in html
+    assert "Disturbances" in html and (tmp_path / "hover-wind-load" / "wind.png").exists()
     # the committed results table is what the code produces: README and docs quote it
     committed = (Path(__file__).parents[1] / "docs" / "results.md").read_text()
     assert (tmp_path / "results.md").read_text() == committed, "docs/results.md is stale: copy it"

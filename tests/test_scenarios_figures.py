@@ -50,6 +50,7 @@ def test_every_figure_function_writes_a_file(tmp_path):
     nn = slung.simulate("eight-nnflc")
     paths = save_figures(r, tmp_path / "load") + save_figures(nn, tmp_path / "nn")
     paths += save_figures(slung.simulate("fault-midflight"), tmp_path / "fault")
+    paths += save_figures(slung.simulate("hover-wind-load"), tmp_path / "wind", ["wind"])
     paths += save_comparisons({"FLC": r, "NN-FLC": nn}, tmp_path / "cmp")
     paths += save_analysis(load("square-flc-antiswing"), tmp_path / "an", ANALYSIS_FIGURES)
     assert {p.stem for p in paths} == set(FIGURES) | set(COMPARE_FIGURES) | set(ANALYSIS_FIGURES)

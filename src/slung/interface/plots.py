@@ -39,6 +39,7 @@ __all__ = [
     "stability_chart",
     "tracking_3d",
     "tracking_xy",
+    "wind",
     "yaw_rate",
 ]
 
@@ -208,6 +209,21 @@ def yaw_rate(result: Result) -> Figure:
     return fig
 
 
+def wind(result: Result) -> Figure:
+    """Air velocity at the vehicle and at the load, world frame (docs/wind.md)."""
+    fig, axes = _figure(3, 2.3)
+    t = result.time
+    for ax, c in zip(axes, "xyz", strict=True):
+        ax.plot(t, result[f"wind_{c}"], label="at the vehicle", color="C0")
+        ax.plot(t, result[f"wind_L_{c}"], label="at the load", color="C1", linewidth=0.8)
+        ax.set_ylabel(f"air {c} [m/s]")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "wind")
+    return fig
+
+
 def nn_weights(result: Result) -> Figure:
     """Frobenius norms of the NN-FLC's weights W and V over time."""
     fig, axes = _figure(2, 2.6)
@@ -346,6 +362,7 @@ FIGURES: dict[str, Callable[[Result], Figure]] = {
     "rotor_thrusts": rotor_thrusts,
     "nn_weights": nn_weights,
     "yaw_rate": yaw_rate,
+    "wind": wind,
 }
 """Figure groups of one run, by name."""
 
@@ -371,6 +388,8 @@ def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None =
     names = list(groups) if groups is not None else list(FIGURES)
     if not result.params.load_attached:
         names = [n for n in names if n not in LOAD_FIGURES]
+    if "wind_x" not in result.dataset:
+        names = [n for n in names if n != "wind"]
     if "W_norm" not in result.dataset:
         names = [n for n in names if n != "nn_weights"]
     if "ftc_mode" not in result.dataset and "relaxed_mode" not in result.dataset:

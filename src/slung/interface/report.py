@@ -224,6 +224,8 @@ def reproduce(
         if analysis:
             figures += save_analysis(sc, out / name, analysis)
         sections.append(_section(sc, result, figures))
+    disturbed = [n for n in others if scenarios[n].wind is not None]
+    wind_sections = [_section(scenarios[n], results[n], write_run(results[n], out / n)) for n in disturbed]
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
@@ -253,6 +255,13 @@ averaged over the stops (definitions: docs/results.md).</p>
 <h2>Departures from the thesis</h2><ul>{departures}</ul>
 <h2>Beyond the thesis (metrics only)</h2>{table(others)}
 {"".join(sections)}
+<section id="disturbances"><h2>Disturbances (beyond the thesis)</h2>
+<p>Steady wind, 1 - cos gusts and Dryden / von Kármán turbulence (MIL-F-8785C low altitude,
+discretized exactly, so the intensity does not depend on the step), evaluated at the vehicle and,
+through Taylor's frozen field, at the load; the vehicle's drag acts on its air-relative velocity
+and the load's quadratic drag on its own. The FLC's optional outer-loop integral action holds
+position in a steady wind. Model, sources, equations and tests: docs/wind.md.</p></section>
+{"".join(wind_sections)}
 </body></html>"""
     return _write(out / "report.html", doc)
 
