@@ -144,7 +144,11 @@ def load_angles(result: Result) -> Figure:
     acc = np.stack([result[n] for n in ("ax_ref", "ay_ref", "az_ref")], axis=1)
     vel = np.stack([result[n] for n in ("vx_ref", "vy_ref", "vz_ref")], axis=1)
     axes[2].plot(t, np.degrees(swing_angle(result["phiL"], result["thetaL"])), color="C3", label="swing")
-    axes[2].plot(t, np.degrees(quasi_static_angle(acc, vel, result.params)), **_REF, label="quasi-static")
+    air = (np.stack([result[f"wind_L_{c}"] for c in "xyz"], axis=1) if "wind_L_x" in result.dataset
+           else None)  # fmt: skip
+    axes[2].plot(
+        t, np.degrees(quasi_static_angle(acc, vel, result.params, air)), **_REF, label="quasi-static"
+    )
     axes[2].set_ylabel("from vertical [deg]")
     axes[2].grid(alpha=0.3)
     axes[2].legend(loc="upper right", fontsize=8)
