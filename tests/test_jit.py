@@ -47,9 +47,15 @@ SCRIPT = textwrap.dedent(
     data["params"] = {"load_attached": False}
     rr = slung.simulate(Scenario.from_dict(data))
     runs["relaxed"] = np.stack([rr[n] for n in ("x", "phi", "r", "u", "tau_q", "T1")])
+    data = load("hover-wind-load").model_dump()
+    data.update(duration=0.4, log_period=0.001)
+    data["wind"] = {"seed": 2, "steady": [3.0, 0.0, 0.0], "turbulence": {"severity": "light"},
+                    "gust": [{"start": 0.1, "duration": 0.2, "amplitude": [0.0, 1.0, 0.0]}]}
+    rr = slung.simulate(Scenario.from_dict(data))
+    runs["wind"] = np.stack([rr[n] for n in ("x", "y", "phiL", "wind_x", "wind_L_y", "u")])
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
              status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"],
-             relaxed=runs["relaxed"])
+             relaxed=runs["relaxed"], wind=runs["wind"])
     """
 )
 
@@ -64,7 +70,7 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed"):
+    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics
