@@ -10,6 +10,8 @@ from scipy.signal import welch
 
 import slung
 from conftest import variant
+from slung import Params
+from slung.analysis import closed_loop_response, decay_rate
 from slung.wind import WindField, WindSpec
 from slung.wind.turbulence import SEVERITY_W20, dryden_psd, scales, turbulence_series
 
@@ -106,3 +108,26 @@ def test_turbulence_is_logged_and_reaches_the_load():
     # the load trails 0.8 m downwind: it meets the vehicle's air about 0.27 s (27 samples) later
     lag = [np.corrcoef(r["wind_x"][: -k or None], r["wind_L_x"][k:])[0, 1] for k in range(60)]
     assert 20 <= int(np.argmax(lag)) <= 35 and max(lag) > 0.95
+
+
+def test_integral_action_adds_a_slow_position_mode_and_leaves_the_swing_mode():
+    """Model (b) with Ki = 0.3: a slow mode near -0.28 +- 0.36j appears; the swing pair (about
+    2.4 rad/s) keeps its decay without (-0.46) and with the default anti-swing (-1.0)."""
+    from slung.analysis import closed_loop_roots
+    from slung.control.flc import FLCGains
+
+    p = Params()
+
+    def swing(roots):
+        return max((r for r in roots if 1.5 < abs(r.imag) < 3.5), key=lambda r: r.real)
+
+    for k, tau, vel in ((0.0, 0.0, False), (0.2, 0.1 * p.T_L, True)):
+        pd, pid = closed_loop_roots(k, tau, vel, p), closed_loop_roots(k, tau, vel, p, FLCGains(Ki=0.3))
+        assert swing(pid).real == pytest.approx(swing(pd).real, rel=0.1)
+        assert pid[0].real == pytest.approx(-0.28, abs=0.02) and abs(pid[0].imag) == pytest.approx(
+            0.36, abs=0.02
+        )
+    t, z = closed_loop_response(0.0, 0.0, False, p, FLCGains(Ki=0.3), t_end=25.0)
+    assert decay_rate(t, z[:, 6], 5.0) == pytest.approx(
+        swing(closed_loop_roots(0.0, 0.0, False, p)).real, rel=0.1
+    )

@@ -4,6 +4,7 @@
 from slung.analysis.antiswing import (
     closed_loop_response,
     closed_loop_root,
+    closed_loop_roots,
     decay_rate,
     pendulum_response,
     pendulum_root,
@@ -14,6 +15,7 @@ from slung.analysis.nn import inner_dynamics
 __all__ = [
     "closed_loop_response",
     "closed_loop_root",
+    "closed_loop_roots",
     "decay_rate",
     "inner_dynamics",
     "pendulum_response",

@@ -35,6 +35,7 @@ __all__ = [
     "closed_loop_matrices",
     "closed_loop_response",
     "closed_loop_root",
+    "closed_loop_roots",
     "decay_rate",
     "pendulum_response",
     "pendulum_root",
@@ -106,7 +107,8 @@ def closed_loop_matrices(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(A0, A1) of z_dot = A0 z + A1 z(t - tau).
 
-    z = (x, x_dot, theta, q, theta_f, theta_f_dot, phi, phi_dot).
+    z = (x, x_dot, theta, q, theta_f, theta_f_dot, phi, phi_dot), and with the outer loop's
+    integral action (``gains.Ki > 0``) a ninth state, xi = int(-x) dt, adding Ki xi / g to theta_d.
     """
     gains = gains or FLCGains()
     m, m_L, L, g, k_t = params.m, params.m_L, params.L, params.g, params.k_t
@@ -114,20 +116,24 @@ def closed_loop_matrices(
     kp, kd = gains.Kp_o, gains.Kd_o
     lam, kv = gains.Lambda[1], gains.K_v[1] / params.Iyy
     wf = gains.filter_omega
-    A0 = np.zeros((8, 8))
-    A1 = np.zeros((8, 8))
+    n = 9 if gains.Ki > 0.0 else 8
+    A0 = np.zeros((n, n))
+    A1 = np.zeros((n, n))
     # theta_d = cx x + cv x_dot + cp phi(t - tau) + cq phi_dot(t - tau)
     cx, cv = -kp / g, (-kd + k_t / M) / g
     cp, cq = kp * k * L / g, (kd * k * L / g if velocity else 0.0)
     # x_dd = (M g theta - k_t x_dot + m_L g phi) / m
-    xdd = np.zeros(8)
+    xdd = np.zeros(n)
     xdd[2], xdd[1], xdd[6] = M * g / m, -k_t / m, m_L * g / m
     A0[0, 1] = 1.0
     A0[1] = xdd
     # theta_f_dd = wf^2 (theta_d - theta_f) - 2 wf theta_f_dot
-    tfdd0 = np.zeros(8)
+    tfdd0 = np.zeros(n)
     tfdd0[0], tfdd0[1], tfdd0[4], tfdd0[5] = wf**2 * cx, wf**2 * cv, -(wf**2), -2 * wf
-    tfdd1 = np.zeros(8)
+    if n == 9:  # integral action: xi_dot = -x, theta_d += Ki xi / g
+        A0[8, 0] = -1.0
+        tfdd0[8] = wf**2 * gains.Ki / g
+    tfdd1 = np.zeros(n)
     tfdd1[6], tfdd1[7] = wf**2 * cp, wf**2 * cq
     A0[4, 5] = 1.0
     A0[5] = tfdd0
@@ -206,6 +212,18 @@ def closed_loop_root(
     return complex(max(refined, key=lambda r: r.real))
 
 
+def closed_loop_roots(
+    k: float, tau: float, velocity: bool, params: Params | None = None, gains: FLCGains | None = None,
+    count: int = 8,
+) -> list[complex]:  # fmt: skip
+    """The ``count`` rightmost characteristic roots of (b), refined, rightmost first [1/s]."""
+    params = params or Params()
+    A0, A1 = closed_loop_matrices(k, velocity, params, gains)
+    best = sorted(_delay_roots(A0, A1, tau), key=lambda r: -r.real)[:count]
+    refined = [complex(_refine(A0, A1, tau, r)) if tau > 0 else complex(r) for r in best]
+    return sorted(refined, key=lambda r: -r.real)
+
+
 def closed_loop_response(
     k: float, tau: float, velocity: bool, params: Params | None = None,
     gains: FLCGains | None = None, phi0: float = 0.05, t_end: float = 30.0, dt: float = 5e-4,
@@ -215,11 +233,12 @@ def closed_loop_response(
     A0, A1 = closed_loop_matrices(k, velocity, params, gains)
     n = round(t_end / dt)
     nd = round(tau / dt)
-    z = np.zeros((n + 1, 8))
+    z = np.zeros((n + 1, A0.shape[0]))
     z[0, 6] = phi0
+    rest = np.zeros(A0.shape[0])
     for i in range(n):  # RK4 with the delayed state frozen over the step (linear interpolation-free)
-        zd = z[i - nd] if i >= nd else np.zeros(8)
-        zd1 = z[i + 1 - nd] if i + 1 >= nd else np.zeros(8)
+        zd = z[i - nd] if i >= nd else rest
+        zd1 = z[i + 1 - nd] if i + 1 >= nd else rest
         zdm = 0.5 * (zd + zd1)
         k1 = A0 @ z[i] + A1 @ zd
         k2 = A0 @ (z[i] + 0.5 * dt * k1) + A1 @ zdm
