@@ -57,6 +57,14 @@ def _figure(rows: int = 1, height: float = 3.2, **kw: Any) -> tuple[Figure, Any]
     return fig, axes[:, 0]
 
 
+def _panel(ax: Any, ylabel: str, legend: bool = True) -> None:
+    """A time-series panel's label, grid and (upper-right, small) legend."""
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(loc="upper right", fontsize=8)
+
+
 def _title(fig: Figure, result: Result, what: str) -> None:
     fig.suptitle(f"{result.scenario.get('name', '')}: {what}", fontsize=11)
     fig.tight_layout()
@@ -111,9 +119,7 @@ def attitude(result: Result) -> Figure:
         if cmd in result.dataset:
             ax.plot(t, np.degrees(result[cmd]), label=f"{label} commanded", **_REF)
         ax.plot(t, np.degrees(result[name]), label=label, color="C0")
-        ax.set_ylabel(f"{label} [deg]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        _panel(ax, f"{label} [deg]")
     axes[-1].set_xlabel("time [s]")
     _title(fig, result, "attitude")
     return fig
@@ -126,9 +132,7 @@ def position(result: Result) -> Figure:
     for ax, name in zip(axes, ("x", "y", "z"), strict=True):
         ax.plot(t, result[f"{name}_ref"], label=f"{name} reference", **_REF)
         ax.plot(t, result[name], label=name, color="C0")
-        ax.set_ylabel(f"{name} [m]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        _panel(ax, f"{name} [m]")
     axes[-1].set_xlabel("time [s]")
     _title(fig, result, "position")
     return fig
@@ -149,17 +153,13 @@ def load_angles(result: Result) -> Figure:
     axes[2].plot(
         t, np.degrees(quasi_static_angle(acc, vel, result.params, air)), **_REF, label="quasi-static"
     )
-    axes[2].set_ylabel("from vertical [deg]")
-    axes[2].grid(alpha=0.3)
-    axes[2].legend(loc="upper right", fontsize=8)
+    _panel(axes[2], "from vertical [deg]")
     for ax, name, label in zip(axes[:2], ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
         ax.plot(t, np.degrees(result[name]), label=f"{label} (inertial)", color="C3")
         if f"{name}_H" in result.dataset:
             ax.plot(t, np.degrees(result[f"{name}_H"]), label=f"{label} (hook frame)", color="C1",
                     linewidth=0.8, alpha=0.8)  # fmt: skip
-        ax.set_ylabel(f"{label} [deg]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        _panel(ax, f"{label} [deg]")
     axes[-1].set_xlabel("time [s]")
     _title(fig, result, "load swing angles")
     return fig
@@ -220,9 +220,7 @@ def wind(result: Result) -> Figure:
     for ax, c in zip(axes, "xyz", strict=True):
         ax.plot(t, result[f"wind_{c}"], label="at the vehicle", color="C0")
         ax.plot(t, result[f"wind_L_{c}"], label="at the load", color="C1", linewidth=0.8)
-        ax.set_ylabel(f"air {c} [m/s]")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        _panel(ax, f"air {c} [m/s]")
     axes[-1].set_xlabel("time [s]")
     _title(fig, result, "wind")
     return fig
@@ -256,9 +254,7 @@ def _compare_series(
             ax.plot(first.time, scale * first[f"{name}_ref"], label="reference", **_REF)
         for k, (label, r) in enumerate(results.items()):
             ax.plot(r.time, scale * r[name], label=label, color=f"C{k}", linewidth=1.0)
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        _panel(ax, ylabel)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"{title}: " + " vs ".join(results), fontsize=11)
     fig.tight_layout()
