@@ -96,6 +96,9 @@ def _relaxed(change: str) -> str:
         (_relaxed("k_r = 0.0"), "needs rotational drag (params.k_r > 0)"),
         (_relaxed("I_r = 0.0"), "no stabilising LQR gain"),
         ("duration = 1e9\n[initial]\nposition = [0.0, 0.0, 5.0]\n", "shorten duration or raise log_period"),
+        ("duration = 5.0\n[controller]\nkind = 'nnflc'\ngains = { Ki = 0.3 }\n", "no outer-loop integral"),
+        ("duration = 5.0\n[wind]\nsteady = [1.0, 0.0]\n", "wind.steady"),
+        ("duration = 5.0\n[wind.turbulence]\nseverity = 'extreme'\n", "wind.turbulence.severity"),
     ],
 )
 def test_bad_scenario_is_one_line_error_and_writes_nothing(tmp_path, text, needle):

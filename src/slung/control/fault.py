@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from slung.control.base import ControllerSpec
 from slung.control.flc import FLCGains, flc_step
@@ -65,3 +65,11 @@ class FaultSpec(ControllerSpec):
     needs_rotor_failure = True
     gains: FLCGains = Field(default_factory=FLCGains, description="the nominal FLC's gains")
     detection_delay: float = Field(0.0, ge=0, description="time from the rotor failure to its detection [s]")
+
+    @model_validator(mode="after")
+    def _no_integral(self) -> FaultSpec:
+        if self.gains.Ki != 0.0 or self.gains.Ki_z != 0.0:
+            raise ValueError(
+                "gains.Ki, gains.Ki_z: the fault-tolerant laws have no outer-loop integral action"
+            )
+        return self

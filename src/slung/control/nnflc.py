@@ -26,7 +26,7 @@ from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from slung.control import flc
 from slung.control.base import ControllerSpec
@@ -82,6 +82,12 @@ class NNFLCGains(FLCGains):
 
     mass_free_outer: bool = Field(True, description="outer loop mass from the thrust, M = u / g")
     nn: NNGains = Field(default_factory=NNGains)
+
+    @model_validator(mode="after")
+    def _no_integral(self) -> NNFLCGains:
+        if self.Ki != 0.0 or self.Ki_z != 0.0:
+            raise ValueError("Ki, Ki_z: the NN-FLC has no outer-loop integral action (the FLC has)")
+        return self
 
 
 @njit(cache=True, error_model="numpy")

@@ -247,6 +247,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     n_steps = tm.n_steps
     ctrl_every = tm.ctrl_every
     log_every = tm.log_every
+    tol = AT_LIMIT_TOL * p[ix.P_TMAX]
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
@@ -270,7 +271,6 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
             es[ES_SAT_MAX] = max(es[ES_SAT_MAX], es[ES_SAT_RUN])
         else:
             es[ES_SAT_RUN] = 0.0
-        tol = AT_LIMIT_TOL * p[ix.P_TMAX]
         for i in range(4):
             if failed[i] == 0.0 and (thrusts[i] >= p[ix.P_TMAX] - tol or thrusts[i] <= p[ix.P_TLO + i] + tol):
                 es[ES_LIM_N] += 1.0

@@ -99,9 +99,9 @@ def build_reference(sc: Scenario) -> Reference:
     return sc.trajectory.build(sc.duration)
 
 
-LOG_FLOATS = 1 + ix.NX + 4 + 4 + 3 + 12 + NAUX + 2
+LOG_FLOATS = 1 + ix.NX + 4 + 4 + 3 + 12 + NAUX + 2 + 6
 """float64 values logged per sample (time, state, inputs, thrusts, load force, reference,
-controller outputs, anti-swing corrections)."""
+controller outputs, anti-swing corrections, air at the vehicle and the load)."""
 
 
 def _available_memory() -> int:
@@ -122,6 +122,8 @@ def _available_memory() -> int:
 def _check_log_memory(sc: Scenario, n_log: int) -> None:
     """Refuse a run whose logs (plus the result built from them, about 3x) cannot fit."""
     need = 3 * n_log * LOG_FLOATS * 8
+    if sc.wind is not None and (sc.wind.gust or sc.wind.turbulence is not None):
+        need += 3 * 8 * round(sc.duration / sc.dt)  # the wind table, on the run's step
     have = _available_memory()
     if need > have:
         raise ScenarioError(
