@@ -357,28 +357,18 @@ def altitude_force(c: np.ndarray, x: np.ndarray, ref: np.ndarray, sign: float, e
 
 
 @njit(cache=True, error_model="numpy")
-def integral_action(
-    c: np.ndarray, state: np.ndarray, x: np.ndarray, ref: np.ndarray
-) -> tuple[float, float, float]:
-    """Outer-loop integral action (a product extension, off by default): the accelerations
-    Ki int(e_x), Ki int(e_y), Ki_z int(e_z) [m/s^2], e = reference - position; each integral is
-    clamped so its demand stays within integral_max (anti-windup). Advances the integrals by one
-    control period."""
-    if c[F_KI] == 0.0 and c[F_KIZ] == 0.0:
-        return 0.0, 0.0, 0.0
+def integrate_errors(c: np.ndarray, state: np.ndarray, x: np.ndarray, ref: np.ndarray) -> None:
+    """Advance the outer loop's integrals of the position errors e = reference - position by one
+    control period (a product extension, off by default), each clamped so that its demand,
+    Ki int(e) [m/s^2], stays within integral_max (anti-windup)."""
     ts = c[F_TS]
-    ax = ay = az = 0.0
     if c[F_KI] != 0.0:
         lim = c[F_IMAX] / c[F_KI]
         state[S_IX] = max(-lim, min(lim, state[S_IX] + ts * (ref[0] - x[ix.X])))
         state[S_IY] = max(-lim, min(lim, state[S_IY] + ts * (ref[1] - x[ix.Y])))
-        ax = c[F_KI] * state[S_IX]
-        ay = c[F_KI] * state[S_IY]
     if c[F_KIZ] != 0.0:
         lim = c[F_IMAX] / c[F_KIZ]
         state[S_IZ] = max(-lim, min(lim, state[S_IZ] + ts * (ref[2] - x[ix.Z])))
-        az = c[F_KIZ] * state[S_IZ]
-    return ax, ay, az
 
 
 @njit(cache=True, error_model="numpy")
@@ -389,7 +379,9 @@ def flc_step(
     """One FLC sample: cmd = (u, tau_p, tau_q, tau_r); aux[0:2] = (phi_d, theta_d)."""
     sign = c[F_SIGN]
     cphcth = math.cos(x[ix.PHI]) * math.cos(x[ix.THETA])
-    ai_x, ai_y, ai_z = integral_action(c, state, x, ref)
+    ai_x = c[F_KI] * state[S_IX]  # the integral action [m/s^2] (0 by default)
+    ai_y = c[F_KI] * state[S_IY]
+    ai_z = c[F_KIZ] * state[S_IZ]
     nu_z = altitude_force(c, x, ref, sign, c[F_M] * ai_z)
     u = max(nu_z / cphcth, 0.0)  # U3: u = F_z / (c_phi c_theta)
     phi_d, theta_d = outer_loop(c, x, ref, u, nu_z, ai_x, ai_y)
@@ -412,6 +404,8 @@ def flc_step(
     remember_thrusts(c, state, cmd)
     aux[0] = phi_d
     aux[1] = theta_d
+    if c[F_KI] != 0.0 or c[F_KIZ] != 0.0:  # off by default (the integrals then stay 0)
+        integrate_errors(c, state, x, ref)  # for the next sample
 
 
 def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> np.ndarray:
