@@ -204,12 +204,7 @@ def closed_loop_root(
     k: float, tau: float, velocity: bool, params: Params | None = None, gains: FLCGains | None = None
 ) -> complex:
     """Rightmost characteristic root of the linearized planar closed loop (b) [1/s]."""
-    params = params or Params()
-    A0, A1 = closed_loop_matrices(k, velocity, params, gains)
-    roots = _delay_roots(A0, A1, tau)
-    best = sorted(roots, key=lambda r: -r.real)[:4]
-    refined = [_refine(A0, A1, tau, r) if tau > 0 else r for r in best]
-    return complex(max(refined, key=lambda r: r.real))
+    return closed_loop_roots(k, tau, velocity, params, gains, count=4)[0]
 
 
 def closed_loop_roots(

@@ -49,9 +49,7 @@ class CompiledController:
         state0: np.ndarray | Sequence[float] = (),
         signals: Sequence[str] | Mapping[str, str] = (),
     ) -> None:
-        if not hasattr(step, "py_func") and not callable(step):
-            raise TypeError("step must be an @numba.njit function step(c, state, t, x, ref, cmd, aux)")
-        if not hasattr(step, "py_func") and not _jit_disabled():
+        if not callable(step) or (not hasattr(step, "py_func") and not _jit_disabled()):
             raise TypeError(
                 f"step must be compiled with @numba.njit (got {type(step).__name__}); a plain Python "
                 "controller is an object with init/step (slung.control.Controller)"

@@ -141,18 +141,15 @@ def position(result: Result) -> Figure:
 def load_angles(result: Result) -> Figure:
     """Load swing angles phiL, thetaL, inertial and hook-frame (thesis Figs 5.43-5.44, ...), and
     the swing from the vertical against the quasi-static angle of the reference."""
-    from slung.simulation.metrics import quasi_static_angle, swing_angle
+    from slung.simulation.metrics import logged_wind, quasi_static_angle, swing_angle
 
     fig, axes = _figure(3, 2.4)
     t = result.time
     acc = np.stack([result[n] for n in ("ax_ref", "ay_ref", "az_ref")], axis=1)
     vel = np.stack([result[n] for n in ("vx_ref", "vy_ref", "vz_ref")], axis=1)
     axes[2].plot(t, np.degrees(swing_angle(result["phiL"], result["thetaL"])), color="C3", label="swing")
-    air = (np.stack([result[f"wind_L_{c}"] for c in "xyz"], axis=1) if "wind_L_x" in result.dataset
-           else None)  # fmt: skip
-    axes[2].plot(
-        t, np.degrees(quasi_static_angle(acc, vel, result.params, air)), **_REF, label="quasi-static"
-    )
+    qs = quasi_static_angle(acc, vel, result.params, logged_wind(result.dataset))
+    axes[2].plot(t, np.degrees(qs), **_REF, label="quasi-static")
     _panel(axes[2], "from vertical [deg]")
     for ax, name, label in zip(axes[:2], ("phiL", "thetaL"), ("φ_L", "θ_L"), strict=True):
         ax.plot(t, np.degrees(result[name]), label=f"{label} (inertial)", color="C3")

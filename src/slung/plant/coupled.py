@@ -31,6 +31,7 @@ from slung.plant.rotors import net_rotor_momentum
 __all__ = [
     "deriv",
     "deriv_h",
+    "load_drag",
     "load_force_into",
     "load_height",
     "load_kinematics",
@@ -184,18 +185,8 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
         vlx = vx + r11 * c0 + r12 * c1 + r13 * c2 + L * (na0 * ad + nb0 * bd)
         vly = vy + r21 * c0 + r22 * c1 + r23 * c2 + L * (na1 * ad + nb1 * bd)
         vlz = vz + r31 * c0 + r32 * c1 + r33 * c2 + L * (na2 * ad + nb2 * bd)
-        if p[ix.P_DRAG] != 0.0:  # on the load's air-relative velocity
-            rlx = vlx
-            rly = vly
-            rlz = vlz
-            if disturbed:
-                rlx -= p[ix.P_DIST + ix.D_WL]
-                rly -= p[ix.P_DIST + ix.D_WL + 1]
-                rlz -= p[ix.P_DIST + ix.D_WL + 2]
-            kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(rlx * rlx + rly * rly + rlz * rlz)
-            fex = kd * rlx
-            fey = kd * rly
-            fez = kd * rlz
+        if p[ix.P_DRAG] != 0.0:
+            fex, fey, fez = load_drag(p, vlx, vly, vlz)
         # Fe = -m_L g e3 + D_L - m_L a0
         fex -= m_L * a0x
         fey -= m_L * a0y
@@ -273,6 +264,19 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
     out[ix.R] = dr
     out[ix.DPHIL] = add
     out[ix.DTHETAL] = bdd
+
+
+@njit(cache=True, error_model="numpy")
+def load_drag(p: np.ndarray, vlx: float, vly: float, vlz: float) -> tuple[float, float, float]:
+    """Aerodynamic drag on the load [N], D_L = -1/2 rho S_L |v_r| v_r (physics.md L2, the
+    thesis's sign corrected) on its air-relative velocity v_r = v_L - w_L (w_L from the plant
+    array's disturbance slots when they are on)."""
+    if p[ix.P_DISTURBED] != 0.0:
+        vlx -= p[ix.P_DIST + ix.D_WL]
+        vly -= p[ix.P_DIST + ix.D_WL + 1]
+        vlz -= p[ix.P_DIST + ix.D_WL + 2]
+    kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(vlx * vlx + vly * vly + vlz * vlz)
+    return kd * vlx, kd * vly, kd * vlz
 
 
 @njit(cache=True, error_model="numpy")
@@ -382,17 +386,7 @@ def load_force_into(
     dz = 0.0
     if p[ix.P_DRAG] != 0.0:
         load_kinematics(x, p, w[0:6])
-        vlx = w[3]
-        vly = w[4]
-        vlz = w[5]
-        if p[ix.P_DISTURBED] != 0.0:  # drag on the air-relative velocity
-            vlx -= p[ix.P_DIST + ix.D_WL]
-            vly -= p[ix.P_DIST + ix.D_WL + 1]
-            vlz -= p[ix.P_DIST + ix.D_WL + 2]
-        kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(vlx * vlx + vly * vly + vlz * vlz)
-        dx = kd * vlx
-        dy = kd * vly
-        dz = kd * vlz
+        dx, dy, dz = load_drag(p, w[3], w[4], w[5])
     out[0] = dx - m_L * alx
     out[1] = dy - m_L * aly
     out[2] = dz - m_L * (alz + p[ix.P_G])

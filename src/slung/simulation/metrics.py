@@ -5,7 +5,7 @@ Swing metrics (the definitions README, docs and report share; docs/antiswing.md)
 - ``swing``: the cable's angle from the vertical, acos(cos phiL cos thetaL);
 - quasi-static angle theta_qs(t): the angle from the vertical of
   a_ref + g e3 + D(v_ref - w) / m_L with D(v) = 1/2 rho S_L |v| v when load drag is on (w the
-  wind at the load, zero until the product has wind): the angle at which the load would hang
+  air velocity logged at the load, zero without wind): the angle at which the load would hang
   had it followed the reference without oscillating (without drag atan(|a_ref,h| / (g + a_z)));
 - ``swing_rms``, ``swing_peak``: whole-flight RMS and peak of the swing;
 - ``swing_qs_rms``, ``swing_qs_peak``: the same of theta_qs (the floor a swing-free transport
@@ -47,6 +47,7 @@ __all__ = [
     "UNITS",
     "compute_metrics",
     "format_metrics",
+    "logged_wind",
     "quasi_static_angle",
     "swing_angle",
 ]
@@ -106,8 +107,9 @@ def quasi_static_angle(
     return np.arctan2(np.hypot(f[:, 0], f[:, 1]), f[:, 2])
 
 
-def _wind(ds: xr.Dataset, prefix: str) -> np.ndarray | None:
-    """The logged air velocity (n, 3) at the vehicle (``wind_``) or the load (``wind_L_``)."""
+def logged_wind(ds: xr.Dataset, prefix: str = "wind_L_") -> np.ndarray | None:
+    """The logged air velocity (n, 3) at the load (``wind_L_``) or the vehicle (``wind_``);
+    None for a run without wind."""
     if f"{prefix}x" not in ds:
         return None
     return np.stack([ds[f"{prefix}{c}"].values for c in "xyz"], axis=1)
@@ -124,7 +126,7 @@ def _swing_metrics(
     swing = swing_angle(ds["phiL"].values, ds["thetaL"].values)
     acc = np.stack([ds[n].values for n in ("ax_ref", "ay_ref", "az_ref")], axis=1)
     vel = np.stack([ds[n].values for n in ("vx_ref", "vy_ref", "vz_ref")], axis=1)
-    wind = _wind(ds, "wind_L_")
+    wind = logged_wind(ds, "wind_L_")
     qs = quasi_static_angle(acc, vel, params, wind)
     out = {
         "swing_rms": _rms(swing),
@@ -189,7 +191,7 @@ def compute_metrics(
     }
     if params.load_attached:
         out.update(_swing_metrics(ds, params, dwells, window))
-    wind = _wind(ds, "wind_")
+    wind = logged_wind(ds, "wind_")
     if wind is not None:  # the air the vehicle met: mean (magnitude of), RMS about it, peak
         mean = wind.mean(axis=0)
         out["wind_mean"] = float(np.linalg.norm(mean))

@@ -209,8 +209,8 @@ def prepare(
     p = params_array(sc.params)
     floor = sc.wind.airspeed_min if sc.wind is not None else 1.0
     wind = WindField(sc.wind, sc.duration, dt, margin=(sc.params.L + 1.0) / floor + 1.0)
-    if wind.on:  # steady air now; gusts and turbulence the loop writes each step
-        p = with_disturbance(p, wind=np.concatenate([wind.at(0.0)[0], wind.at(0.0)[0]]))
+    if wind.on:  # the air at t = 0, at vehicle and load; gusts and turbulence the loop writes each step
+        p = with_disturbance(p, wind=wind.at(0.0)[0])
     model = Model(
         p, c, np.ascontiguousarray(ref.table, dtype=float), fail_time, _limits_array(sc.limits),
         shaper.parameters(), wind.params, np.ascontiguousarray(wind.table),
