@@ -22,11 +22,6 @@ class KernelController:
     step_kernel: ClassVar[Callable[..., None]]
     signals: ClassVar[dict[str, str]] = {}
 
-    @property
-    def aux_names(self) -> tuple[str, ...]:
-        """Names of the logged auxiliary signals, in ``aux`` order."""
-        return tuple(self.signals)
-
     def parameters(self) -> np.ndarray:  # pragma: no cover - every subclass defines it
         raise NotImplementedError
 
