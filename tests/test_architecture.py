@@ -28,6 +28,7 @@ LAYERS = {
     "slung.analysis": 6,
     "slung.sweep": 6,
     "slung.interop": 6,
+    "slung.envs": 6,
     "slung.interface": 7,
     "slung": 8,
 }

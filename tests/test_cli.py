@@ -60,6 +60,15 @@ def test_reproduce_writes_report(tmp_path):
     assert {f"5.{i}" for i in range(1, 96)} <= numbers  # all of chapter 5
     assert summary["square-flc-load"]["swing_qs_rms"] > 0.0 and "after-stop residual" in html
     assert "Disturbances" in html and (tmp_path / "hover-wind-load" / "wind.png").exists()
+    # the animations are linked (not embedded) and decode to one frame per 0.1 s of their window
+    from PIL import Image
+
+    from slung.interface.report import ANIMATIONS
+
+    for name, ((t0, t1), _) in ANIMATIONS.items():
+        assert f'href="animations/{name}.gif"' in html
+        with Image.open(tmp_path / "animations" / f"{name}.gif") as gif:
+            assert gif.n_frames == round((t1 - t0) * 10) + 1 and gif.size == (480, 360)
     # the committed results table is what the code produces: README and docs quote it
     committed = (Path(__file__).parents[1] / "docs" / "results.md").read_text()
     assert (tmp_path / "results.md").read_text() == committed, "docs/results.md is stale: copy it"

@@ -59,7 +59,16 @@ SCRIPT = textwrap.dedent(
                     "gust": [{"start": 0.1, "duration": 0.2, "amplitude": [0.0, 1.0, 0.0]}]}
     rr = slung.simulate(Scenario.from_dict(data))
     runs["wind"] = np.stack([rr[n] for n in ("x", "y", "phiL", "wind_x", "wind_L_y", "u")])
+    from slung.envs.vector import SlungLoadVectorEnv
+
+    envs = []
+    for mode in ("residual", "rates", "thrusts"):
+        ve = SlungLoadVectorEnv(3, task="hover", action=mode, randomize={"wind_speed": (1.0, 3.0)})
+        ve.reset(seed=4)
+        envs.append(np.stack([ve.step(np.full((3, 4), 0.1))[0] for _ in range(3)]))
+    runs["env"] = np.stack(envs)
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
+             env=runs["env"],
              status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"],
              relaxed=runs["relaxed"], wind=runs["wind"], shaper=runs["shaper"])
     """
@@ -76,7 +85,7 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper"):
+    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper", "env"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics

@@ -36,8 +36,12 @@ def _mp4_writer(out: Path, size: tuple[int, int], fps: float) -> Any:
     return w
 
 
-def animate(result: Result, out: str | Path, fps: float = 25.0, follow: bool = False, dpi: int = 80) -> Path:
-    """Write the run as ``out`` (.mp4 or .gif) at ``fps`` frames per simulated second."""
+def animate(
+    result: Result, out: str | Path, fps: float = 25.0, follow: bool = False, dpi: int = 80,
+    start: float | None = None, end: float | None = None,
+) -> Path:  # fmt: skip
+    """Write the run as ``out`` (.mp4 or .gif) at ``fps`` frames per simulated second, from
+    ``start`` to ``end`` [s] (default: the whole run); ``dpi`` 80 gives 640 x 480."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -60,7 +64,13 @@ def animate(result: Result, out: str | Path, fps: float = 25.0, follow: bool = F
     load = load_positions(states, params) if params.load_attached else None
     failure = json.loads(ds.attrs.get("scenario", "{}")).get("events", {}).get("rotor_failure")
     arms = rotor_positions(params.l)  # (4, 3) in body axes
-    frames_t = np.arange(0.0, t[-1] + 1e-9, 1.0 / fps)
+    t0 = 0.0 if start is None else float(start)
+    t1 = float(t[-1]) if end is None else float(end)
+    if not (0.0 <= t0 < t1 <= t[-1] + 1e-9):
+        raise ValueError(
+            f"start/end: a window 0 <= start < end <= {t[-1]:g} s of the run (got {t0:g}, {t1:g})"
+        )
+    frames_t = np.arange(t0, t1 + 1e-9, 1.0 / fps)
     idx = np.minimum(np.searchsorted(t, frames_t), t.size - 1)
 
     fig = plt.figure(figsize=(8, 6), dpi=dpi)
@@ -74,7 +84,8 @@ def animate(result: Result, out: str | Path, fps: float = 25.0, follow: bool = F
         lw=0.8,
         label="reference",
     )
-    pts = np.concatenate([x[:, :3]] + ([load] if load is not None else []))
+    w = slice(idx[0], idx[-1] + 1)  # the fixed view spans what the window shows
+    pts = np.concatenate([x[w, :3]] + ([load[w]] if load is not None else []))
     lo, hi = pts.min(axis=0) - 0.5, pts.max(axis=0) + 0.5
     span = max(hi - lo)
     mid = (hi + lo) / 2

@@ -127,6 +127,8 @@ def animate(
     out: Annotated[Path, typer.Option("--out", "-o", help="flight.mp4 or flight.gif")] = Path("flight.mp4"),
     fps: Annotated[float, typer.Option(min=0.1, help="frames per simulated second")] = 25.0,
     follow: Annotated[bool, typer.Option(help="a view that follows the vehicle")] = False,
+    start: Annotated[float | None, typer.Option(help="first frame's time [s] (default 0)")] = None,
+    end: Annotated[float | None, typer.Option(help="last frame's time [s] (default: the run's end)")] = None,
 ) -> None:
     """Animate a saved run: MP4 (imageio-ffmpeg) or GIF, a 3-D view of the vehicle and the load."""
     from slung.interface.animate import animate as render
@@ -134,7 +136,7 @@ def animate(
     result = _read_result(result_file)
     t0 = time.perf_counter()
     try:
-        render(result, out, fps=fps, follow=follow)
+        render(result, out, fps=fps, follow=follow, start=start, end=end)
     except (ImportError, ValueError, OSError) as exc:
         _fail(str(exc))
         return
@@ -159,6 +161,9 @@ def export(
 @app.command()
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="report folder")] = Path("report"),
+    animations: Annotated[
+        bool, typer.Option(help="GIFs of a few key flights, linked from the report")
+    ] = True,
 ) -> None:
     """Run every thesis scenario (figures) and every other bundled one (metrics): report.html,
     metrics.json and results.md."""
@@ -176,7 +181,9 @@ def reproduce(
             done["n"] += 1
             bar.update(description=f"{name} ({done['n'] + 1}/{total})", completed=0.0)
 
-        path = run_all(out, names, on_start=start, progress=lambda f: bar.update(completed=f))
+        path = run_all(
+            out, names, on_start=start, progress=lambda f: bar.update(completed=f), animations=animations
+        )
     typer.echo(
         f"{len(names)} thesis scenarios with figures and {total - len(names)} more in "
         f"{time.perf_counter() - t0:.1f} s; report: {path}"

@@ -44,6 +44,7 @@ __all__ = [
     "Model",
     "Scratch",
     "Timing",
+    "check_limits",
     "integrate_open_loop",
     "loop_for",
     "new_logs",
@@ -188,7 +189,7 @@ def rk4_step(
 
 
 @njit(cache=True, error_model="numpy")
-def _check(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> int:
+def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> int:
     """Status code of limit violations at state x, or -1 when all is well (kin: scratch of 6)."""
     for i in range(ix.NX):
         if not (abs(x[i]) <= lim[LIM_BOUND]):  # catches NaN
@@ -318,7 +319,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
             for i in range(ix.NX):
                 x[i] = xn[i]
             if status < 0:
-                status = _check(x, p, lim, kin)
+                status = check_limits(x, p, lim, kin)
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)
             es[ES_DONE] = 1.0
