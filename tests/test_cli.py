@@ -63,7 +63,7 @@ def test_reproduce_writes_report(tmp_path):
     # the animations are linked (not embedded) and decode to one frame per 0.1 s of their window
     from PIL import Image
 
-    from slung.interface.report import ANIMATIONS
+    from slung.interface.report_animations import ANIMATIONS
 
     for name, ((t0, t1), _) in ANIMATIONS.items():
         assert f'href="animations/{name}.gif"' in html

@@ -13,7 +13,6 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-from slung.interface.animate import animate
 from slung.interface.plots import (
     ANALYSIS_FIGURES,
     COMPARE_FIGURES,
@@ -22,6 +21,7 @@ from slung.interface.plots import (
     save_comparisons,
     save_figures,
 )
+from slung.interface.report_animations import Animations
 from slung.interface.robustness import ROBUSTNESS_SWEEPS, robustness_tables, run_robustness
 from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
 from slung.simulation.metrics import format_metrics
@@ -142,15 +142,6 @@ ROBUSTNESS_TEXT = {
     ),
 }
 
-ANIMATIONS = {
-    "square-flc-load": ((5.0, 25.0), "the first leg and stop of the square, no anti-swing"),
-    "square-flc-load-swingfree": ((5.0, 27.5), "the same leg with the ZVD shaper (2.5 s later)"),
-    "fault-midflight": ((26.0, 40.0), "rotor 2 fails at 30 s (red) and the fault-tolerant law flies on"),
-}
-"""Animations in the report: scenario -> ((start, end) [s], caption); GIFs at 10 fps, 480 x 360,
-linked, not embedded (a few hundred kB each)."""
-ANIMATION_FPS = 10.0
-
 _CSS = """body{font-family:sans-serif;max-width:980px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:left}
 figure{margin:1em 0}img{max-width:100%}figcaption{font-size:.9em;color:#555}
@@ -226,7 +217,7 @@ def reproduce(
 ) -> Path:
     """Run the thesis scenarios into ``out`` (figures, report sections) and every other bundled
     scenario (metrics only); writes report.html, metrics.json and results.md (and, with
-    ``animations``, the GIFs of :data:`ANIMATIONS` in out/animations); returns the path of
+    ``animations``, the GIFs of ``report_animations.ANIMATIONS`` in out/animations); returns the path of
     report.html."""
     from slung.simulation import simulate
 
@@ -249,6 +240,7 @@ def reproduce(
         if on_start is not None:
             on_start(name)
         results[name] = simulate(sc, progress=progress)
+    anims = Animations(results, out) if animations else None  # rendered beside the rest
     rob_md, rob_html, rob_figures = [], [], []
     for sweep_name in ROBUSTNESS_SWEEPS:
         if on_start is not None:
@@ -295,24 +287,7 @@ def reproduce(
         )
         return f"<table><tr><th>scenario</th>{head}</tr>{body}</table>"
 
-    anim_items = []
-    for name, ((t0, t1), caption) in ANIMATIONS.items() if animations else ():
-        if name not in results:
-            continue
-        if on_start is not None:
-            on_start(f"animation {name}")
-        gif = animate(results[name], out / "animations" / f"{name}.gif", fps=ANIMATION_FPS, dpi=60,
-                      start=t0, end=t1)  # fmt: skip
-        rel = html.escape(gif.relative_to(out).as_posix())
-        anim_items.append(
-            f'<li><a href="{rel}">{html.escape(name)}</a>, {t0:g} to {t1:g} s: {html.escape(caption)}</li>'
-        )
-    anim_html = (
-        f'<h2 id="animations">Animations</h2><p>GIF, {ANIMATION_FPS:g} frames per simulated second '
-        f"(<code>slung animate</code> writes any run, MP4 too).</p><ul>{''.join(anim_items)}</ul>"
-        if anim_items
-        else ""
-    )
+    anim_html = anims.html() if anims is not None else ""
     departures = "".join(f"<li>{html.escape(d)}</li>" for d in DEPARTURES)
     doc = f"""<!doctype html><html><head><meta charset="utf-8"><title>slung — thesis reproduction</title>
 <style>{_CSS}</style></head><body>
