@@ -105,6 +105,8 @@ def main() -> None:
     data["initial"] = {"position": (0.0, 0.0, 3.0)}
     data["trajectory"]["start_altitude"] = 3.0
     nn = Scenario.from_dict(data)
+    data["controller"]["gains"] = {"nn": {"outer": True, "F_attitude": 2.0}}
+    nn_outer = Scenario.from_dict(data)  # the product network: + the outer 11-10-2 network
 
     data = load("square-flc-load-turbulence").model_dump()
     data["duration"] = 60.0
@@ -118,7 +120,8 @@ def main() -> None:
           f"({1e-3 / (plant_us * 1e-6):,.0f}x real time)")  # fmt: skip
     print("  whole loop (end-to-end simulate() / marginal per step):")
     for label, sc in (("hover controller", hover), ("FLC, square with load", flc),
-                      ("NN-FLC 21-10-4, square, load", nn)):  # fmt: skip
+                      ("NN-FLC 21-10-4, square, load", nn),
+                      ("  + outer network 11-10-2", nn_outer)):  # fmt: skip
         total, marginal = marginal_us_per_step(slung, sc)
         print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step  "
               f"({total * 60:.1f} ms for 60 s, {total * 1e-3:.2e} s wall per simulated s)")  # fmt: skip

@@ -10,7 +10,7 @@ from slung.analysis.antiswing import (
     pendulum_root,
     stability_map,
 )
-from slung.analysis.nn import inner_dynamics
+from slung.analysis.nn import inner_dynamics, learning_metrics, learning_target
 
 __all__ = [
     "closed_loop_response",
@@ -18,6 +18,8 @@ __all__ = [
     "closed_loop_roots",
     "decay_rate",
     "inner_dynamics",
+    "learning_metrics",
+    "learning_target",
     "pendulum_response",
     "pendulum_root",
     "stability_map",

@@ -50,6 +50,7 @@ __all__ = [
     "flc_step",
     "outer_loop",
     "rate_limited_filter",
+    "velocity_demand",
     "yaw_filter",
 ]
 
@@ -168,17 +169,24 @@ def _limit2(a: float, b: float, limit: float) -> tuple[float, float]:
 
 
 @njit(cache=True, error_model="numpy")
+def velocity_demand(c: np.ndarray, x: np.ndarray, ref: np.ndarray) -> tuple[float, float]:
+    """The outer loop's position term as a velocity demand [m/s]: a = x_dd_d - Kd_o e_dot -
+    Kp_o e (eq. 4.19) written as Kd_o (x_dot_d + v - x_dot) with v = -(Kp_o / Kd_o) e limited to
+    v_max: identical for small errors, no overshoot on steps."""
+    kp = c[F_KPO]
+    kd = c[F_KDO]
+    return _limit2(-kp / kd * (x[ix.X] - ref[0]), -kp / kd * (x[ix.Y] - ref[1]), c[F_VMAX])
+
+
+@njit(cache=True, error_model="numpy")
 def outer_loop(
     c: np.ndarray, x: np.ndarray, ref: np.ndarray, u: float, nu_z: float, ai_x: float, ai_y: float
 ) -> tuple[float, float]:  # fmt: skip
     """(phi_d, theta_d) [rad] from the x, y errors (eq. 4.19 or the exact form of C3); (ai_x,
     ai_y) an acceleration added to the demand [m/s^2] (the FLC's integral action, else 0)."""
     M = c[F_M]
-    kp = c[F_KPO]
     kd = c[F_KDO]
-    # a = x_dd_d - Kd_o e_dot - Kp_o e (eq. 4.19), with the position term written as a velocity
-    # demand (Kp_o / Kd_o) e limited to v_max: identical for small errors, no overshoot on steps
-    vx, vy = _limit2(-kp / kd * (x[ix.X] - ref[0]), -kp / kd * (x[ix.Y] - ref[1]), c[F_VMAX])
+    vx, vy = velocity_demand(c, x, ref)
     ax = ref[8] + kd * (ref[4] + vx - x[ix.VX]) + ai_x
     ay = ref[9] + kd * (ref[5] + vy - x[ix.VY]) + ai_y
     if c[F_MASSFREE] != 0.0:

@@ -6,11 +6,15 @@ sigma (the leading 1 carries the output thresholds), W is (L + 1, n_out).
 
 Tuning laws (Lewis, Yesildirek & Liu 1996), with gamma the filtered error:
 
-    W_dot = F sigma_hat gamma^T - F sigma_hat' V^T x gamma^T - kappa F |gamma| W
+    W_dot = (sigma_hat gamma^T - sigma_hat' V^T x gamma^T - kappa |gamma| W) F
     V_dot = G x (sigma_hat'^T W gamma)^T - kappa G |gamma| V
 
-(``plain`` drops the second W term and kappa: the thesis's backprop laws 4.35-4.36). F = f I and
-G = g I. The laws are integrated by forward Euler over each control period (docs/controllers.md).
+(``plain`` drops the second W term and kappa: the thesis's backprop laws 4.35-4.36).
+F = diag(f_c), a rate per output channel (the thesis's F I when they are equal); G = g I.
+Ablations (``mode``): FULL tunes both layers; OUTPUT only W (the hidden layer stays at its
+random V(0): a linear-in-parameters law over fixed features); BIAS only W's first row, the
+output thresholds (one adaptive constant per channel with the same law, the hidden rows kept
+at 0). The laws are integrated by forward Euler over each control period (docs/controllers.md).
 All arrays are flat row-major float64; V[i, j] is v[i * L + j], W[k, c] is w[k * n_out + c].
 """
 
@@ -21,7 +25,9 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["forward", "update"]
+__all__ = ["BIAS", "FULL", "OUTPUT", "forward", "update"]
+
+FULL, OUTPUT, BIAS = 1, 2, 3
 
 
 @njit(cache=True, error_model="numpy")
@@ -47,10 +53,12 @@ def forward(
 @njit(cache=True, error_model="numpy")
 def update(
     v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
-    z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: float, g: float, kappa: float,
-    plain: bool, dt: float, tmp: np.ndarray,
+    z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: np.ndarray, g: float, kappa: float,
+    plain: bool, dt: float, tmp: np.ndarray, mode: int = FULL,
 ) -> tuple[float, float]:  # fmt: skip
-    """One forward-Euler step of the tuning laws; ``z``, ``sig`` from :func:`forward` at (v, w).
+    """One forward-Euler step of the tuning laws (``mode``: FULL, OUTPUT or BIAS); ``z``, ``sig``
+    from :func:`forward` at (v, w); ``f`` the output-layer rate of each output channel (F =
+    diag(f) acting on the output side, so each channel learns at its own rate).
 
     tmp: scratch of at least L floats (receives sigma_hat'^T W gamma). Returns the squared
     Frobenius norms of the new W and V (computed on the way).
@@ -66,22 +74,30 @@ def update(
             s += w[(j + 1) * n_out + c] * gamma[c]
         sj = sig[j + 1]
         tmp[j] = sj * (1.0 - sj) * s
-    decay_w = 0.0 if plain else kappa * f * gn
+    kap = 0.0 if plain else kappa
     decay_v = 0.0 if plain else kappa * g * gn
     # W update: F sigma_hat gamma^T - F (sigma_hat' V^T x) gamma^T - kappa F |gamma| W
     wn = 0.0
     for k in range(L + 1):
+        if mode == BIAS and k > 0:  # the hidden rows stay as they are
+            for c in range(n_out):
+                wn += w[k * n_out + c] ** 2
+            continue
         a = sig[k]
         if not plain and k > 0:
             sk = sig[k]
             a -= sk * (1.0 - sk) * z[k - 1]
         for c in range(n_out):
             idx = k * n_out + c
-            wk = w[idx] + dt * (f * a * gamma[c] - decay_w * w[idx])
+            wk = w[idx] + dt * (f[c] * a * gamma[c] - kap * f[c] * gn * w[idx])
             w[idx] = wk
             wn += wk * wk
     # V update: G x r^T - kappa G |gamma| V
     vn = 0.0
+    if mode != FULL:  # the hidden layer is fixed
+        for idx in range(n_in * L):
+            vn += v[idx] * v[idx]
+        return wn, vn
     for i in range(n_in):
         gxi = g * xin[i]
         for j in range(L):

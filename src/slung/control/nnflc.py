@@ -11,6 +11,14 @@ bias, 21 inputs) learns them online, and
 is converted like thesis Fig. 4.4: generalized input -> body torques tau_B = W^-T nu_eta and
 thrust u = nu_z / (c_phi c_theta) -> rotor thrusts (the engine's mixer and limits).
 
+The thesis's network sees only the inner loop: what the position error is made of (drag, the
+cable's pull, wind) reaches the outer loop, which it does not touch. With ``nn.outer`` (a
+product extension, docs/controllers.md) a second network of the same kind learns the outer
+loop's model error: inputs the velocity demand and error, the velocity and the measured
+inertial load angles and rates (11 with the bias), outputs the x, y accelerations added to the
+outer loop's demand, tuned by the same laws on the outer loop's filtered error
+gamma_o = (x_dot_d + v_demand - x_dot) (= e_dot + (Kp_o / Kd_o) e), with its own rates.
+
 What it knows of the vehicle: the Euler kinematics W(eta) (geometry, not dynamics); g; and,
 when ``hover_feedforward`` is on, the nominal hover thrust M g added to nu_z (so it can take
 off before it has learned its weight). The outer loop's tilt inversion (eq. 4.19) needs the
@@ -26,13 +34,13 @@ from typing import ClassVar, Literal
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from slung.control import flc
 from slung.control.base import ControllerSpec
 from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
 from slung.control.kernel import KernelController
-from slung.control.nn import forward, update
+from slung.control.nn import BIAS, FULL, OUTPUT, forward, update
 from slung.params import Params
 from slung.plant import layout as ix
 
@@ -40,19 +48,31 @@ __all__ = ["NNFLCController", "NNFLCGains", "NNFLCSpec", "NNGains", "nnflc_step"
 
 N_IN = 21
 N_OUT = 4
+N_IN_O = 11  # the outer network: v_demand (2), velocity error (2), velocity (2), load angles, rates, 1
+N_OUT_O = 2
+LEARNING = {"off": 0.0, "full": float(FULL), "output": float(OUTPUT), "bias": float(BIAS)}
+"""``NNGains.learning`` -> the kernel's mode (``control/nn.py``)."""
 
 # extra parameters after the FLC's
 (N_L, N_F, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = range(flc.NCP_FLC, flc.NCP_FLC + 9)
-NCP_NN = flc.NCP_FLC + 9
+(N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = range(flc.NCP_FLC + 9, flc.NCP_FLC + 14)
+N_FC = flc.NCP_FLC + 14  # 4 per-channel output rates of the inner network, then 2 of the outer
+NCP_NN = N_FC + 6
 
 # state layout: filters (tilt, yaw), previous thrust and nu_z, then the network
 S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF, S_UPREV, S_PSIF, S_DPSIF, S_NUZPREV = range(9)
-S_V = 9
+S_AXO, S_AYO, S_OCOUNT = 9, 10, 11  # the outer network's last outputs [m/s^2], its sample counter
+S_V = 12
 
 
-def state_size(L: int) -> int:
-    """Length of the NN-FLC state: filter and thrust memory, V, W, then per-sample scratch."""
-    return S_V + N_IN * L + (L + 1) * N_OUT + N_IN + (L + 1) + L + L + N_OUT
+def _block(n_in: int, L: int, n_out: int) -> int:
+    """One network's share of the state: V, W, then per-sample scratch (x, sigma, z, tmp, gamma)."""
+    return n_in * L + (L + 1) * n_out + n_in + (L + 1) + L + L + n_out
+
+
+def state_size(L: int, L_outer: int = 0) -> int:
+    """Length of the NN-FLC state: filter and thrust memory, the inner network, the outer one."""
+    return S_V + _block(N_IN, L, N_OUT) + (_block(N_IN_O, L_outer, N_OUT_O) if L_outer else 0)
 
 
 class NNGains(BaseModel):
@@ -62,15 +82,42 @@ class NNGains(BaseModel):
 
     hidden: int = Field(10, ge=1, le=64, description="hidden sigmoid neurons (thesis: 10)")
     F: float = Field(10.0, ge=0, description="output-layer learning rate, F = F I")
+    F_attitude: float | None = Field(
+        None, ge=0, description="output-layer rate of the phi, theta, psi channels (default: F)"
+    )
     G: float = Field(1.0, ge=0, description="hidden-layer learning rate, G = G I")
     kappa: float = Field(0.02, ge=0, description="e-modification gain (C4); 0 with plain laws")
     K_z: float = Field(0.0, ge=0, description="robustifying gain K_z (C4), 0: off")
     Z_B: float = Field(0.0, ge=0, description="bound Z_B on the ideal weights in the robust term")
     plain_laws: bool = Field(False, description="thesis backprop laws 4.35-4.36 instead of C4's")
-    learning: bool = Field(True, description="tune the weights online (off: frozen at init)")
+    learning: Literal["full", "output", "bias", "off"] = Field(
+        "full",
+        description=(
+            "online tuning: full (both layers), output (the output layer over the fixed random "
+            "hidden layer), bias (one adaptive constant per channel, same law), off (frozen at "
+            "init); true / false mean full / off"
+        ),
+    )
     hover_feedforward: bool = Field(True, description="add the nominal hover thrust M g to nu_z")
+    outer: bool = Field(
+        False, description="a second network for the outer loop's model error (x, y; a product extension)"
+    )
+    hidden_outer: int = Field(10, ge=1, le=64, description="hidden neurons of the outer network")
+    F_outer: float = Field(0.5, ge=0, description="outer network's output-layer learning rate")
+    G_outer: float = Field(0.5, ge=0, description="outer network's hidden-layer learning rate")
+    kappa_outer: float = Field(0.02, ge=0, description="outer network's e-modification gain")
+    outer_period: float = Field(
+        0.01,
+        gt=0,
+        description="outer network's sample period [s] (the outer loop is slow), >= the control period",
+    )
     v_init: float = Field(0.1, ge=0, description="V(0) entries uniform in [-v_init, v_init]")
     seed: int = Field(0, ge=0, description="seed of V(0) (W(0) = 0), a non-negative integer")
+
+    @field_validator("learning", mode="before")
+    @classmethod
+    def _boolean(cls, v: object) -> object:
+        return {True: "full", False: "off"}.get(v, v) if isinstance(v, bool) else v
 
 
 class NNFLCGains(FLCGains):
@@ -117,7 +164,9 @@ def nnflc_step(
     sign = c[F_SIGN]
     # the thrust and its vertical part nu_z are known only after the network's pass: the outer
     # loop uses the previous sample's (the exact tilt form needs nu_z, C3)
-    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV], 0.0, 0.0)
+    # the outer network's demand is the previous sample's (its inputs need this sample's state only,
+    # but the inner network needs phi_d, theta_d first): a 1-sample delay
+    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV], s[S_AXO], s[S_AYO])
     if s[S_INIT] == 0.0:
         s[S_INIT] = 1.0
         s[S_PHIF] = phi_d
@@ -182,8 +231,8 @@ def nnflc_step(
     s[S_UPREV] = cmd[0]
     s[S_NUZPREV] = nu_z
     if c[N_LEARN] != 0.0:
-        wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_F], c[N_GG], c[N_KAPPA],
-                        c[N_PLAIN] != 0.0, c[flc.F_TS], tmp)  # fmt: skip
+        wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_FC : N_FC + N_OUT], c[N_GG], c[N_KAPPA],
+                        c[N_PLAIN] != 0.0, c[flc.F_TS], tmp, int(c[N_LEARN]))  # fmt: skip
     else:
         wn = 0.0
         for k in range((L + 1) * N_OUT):
@@ -191,6 +240,11 @@ def nnflc_step(
         vn = 0.0
         for k in range(N_IN * L):
             vn += v[k] * v[k]
+    if c[N_OUTER] != 0.0:
+        s[S_OCOUNT] += 1.0
+        if s[S_OCOUNT] >= c[N_OEVERY]:  # its first sample after outer_period, then every one
+            s[S_OCOUNT] = 0.0
+            _outer_network(c, s, x, ref, igam + N_OUT, aux)
     aux[0] = phi_d
     aux[1] = theta_d
     aux[2] = math.sqrt(wn)
@@ -206,6 +260,56 @@ def nnflc_step(
     aux[16] = ddpsf
 
 
+@njit(cache=True, error_model="numpy")
+def _outer_network(
+    c: np.ndarray, s: np.ndarray, x: np.ndarray, ref: np.ndarray, i0: int, aux: np.ndarray
+) -> None:
+    """The outer network's sample (every N_OEVERY control samples): outputs into s[S_AXO],
+    s[S_AYO] (and aux[17:19], held between its samples), then its tuning on gamma_o over its own
+    period; its block of the state starts at i0; aux[19] = |W_o|."""
+    L = int(c[N_LO])
+    iv = i0
+    iw = iv + N_IN_O * L
+    ix_in = iw + (L + 1) * N_OUT_O
+    isig = ix_in + N_IN_O
+    iz = isig + L + 1
+    itmp = iz + L
+    igam = itmp + L
+    v = s[iv:iw]
+    w = s[iw:ix_in]
+    xin = s[ix_in:isig]
+    sig = s[isig:iz]
+    z = s[iz:itmp]
+    tmp = s[itmp:igam]
+    gam = s[igam : igam + N_OUT_O]
+    vdx, vdy = flc.velocity_demand(c, x, ref)
+    xin[0] = vdx
+    xin[1] = vdy
+    xin[2] = ref[4] - x[ix.VX]
+    xin[3] = ref[5] - x[ix.VY]
+    xin[4] = x[ix.VX]
+    xin[5] = x[ix.VY]
+    xin[6] = x[ix.PHIL]
+    xin[7] = x[ix.THETAL]
+    xin[8] = x[ix.DPHIL]
+    xin[9] = x[ix.DTHETAL]
+    xin[10] = 1.0
+    gam[0] = xin[2] + vdx  # e_dot + (Kp_o / Kd_o) e, limited as the outer loop's demand
+    gam[1] = xin[3] + vdy
+    forward(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, aux[17:19])
+    s[S_AXO] = aux[17]
+    s[S_AYO] = aux[18]
+    if c[N_LEARN] != 0.0:
+        f = c[N_FC + N_OUT : N_FC + N_OUT + N_OUT_O]
+        wn, _ = update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, f, c[N_GO], c[N_KAPPAO], c[N_PLAIN] != 0.0,
+                       c[flc.F_TS] * c[N_OEVERY], tmp, int(c[N_LEARN]))  # fmt: skip
+    else:
+        wn = 0.0
+        for k in range((L + 1) * N_OUT_O):
+            wn += w[k] * w[k]
+    aux[19] = math.sqrt(wn)
+
+
 class NNFLCController(KernelController):
     """NN-FLC on the controller's nominal parameters (it uses only M and, optionally, M g)."""
 
@@ -216,11 +320,14 @@ class NNFLCController(KernelController):
         "phi_f": "rad", "theta_f": "rad", "dphi_f": "rad/s", "dtheta_f": "rad/s",
         "ddphi_f": "rad/s^2", "ddtheta_f": "rad/s^2", "psi_f": "rad", "dpsi_f": "rad/s", "ddpsi_f": "rad/s^2",
     }  # fmt: skip
+    outer_signals: ClassVar[dict[str, str]] = {"nn_x": "m/s^2", "nn_y": "m/s^2", "W_outer_norm": "1"}
 
     def __init__(self, nominal: Params, gains: NNFLCGains | None = None, control_period: float = 1e-3):
         self.nominal = nominal
         self.gains = gains or NNFLCGains()
         self.control_period = control_period
+        if self.gains.nn.outer:  # logged only when the outer network flies
+            self.signals = {**type(self).signals, **self.outer_signals}
 
     def parameters(self) -> np.ndarray:
         nn = self.gains.nn
@@ -229,17 +336,26 @@ class NNFLCController(KernelController):
         c[N_L], c[N_F], c[N_GG], c[N_KAPPA] = nn.hidden, nn.F, nn.G, nn.kappa
         c[N_KZ], c[N_ZB] = nn.K_z, nn.Z_B
         c[N_PLAIN] = 1.0 if nn.plain_laws else 0.0
-        c[N_LEARN] = 1.0 if nn.learning else 0.0
+        c[N_LEARN] = LEARNING[nn.learning]
         c[N_FF] = 1.0 if nn.hover_feedforward else 0.0
+        c[N_OUTER] = 1.0 if nn.outer else 0.0
+        c[N_LO], c[N_GO], c[N_KAPPAO] = nn.hidden_outer, nn.G_outer, nn.kappa_outer
+        c[N_OEVERY] = max(1, round(nn.outer_period / self.control_period))
+        f_att = nn.F if nn.F_attitude is None else nn.F_attitude
+        c[N_FC : N_FC + 6] = (f_att, f_att, f_att, nn.F, nn.F_outer, nn.F_outer)
         return c
 
     def init(self, params: Params) -> np.ndarray:
         """Explicit state: W(0) = 0, V(0) uniform in [-v_init, v_init] from the seed."""
         nn = self.gains.nn
         L = nn.hidden
-        s = np.zeros(state_size(L))
+        Lo = nn.hidden_outer if nn.outer else 0
+        s = np.zeros(state_size(L, Lo))
         rng = np.random.default_rng(nn.seed)
         s[S_V : S_V + N_IN * L] = rng.uniform(-nn.v_init, nn.v_init, N_IN * L)
+        if Lo:  # drawn after the inner network's, which stays what it was without the outer one
+            i0 = S_V + _block(N_IN, L, N_OUT)
+            s[i0 : i0 + N_IN_O * Lo] = rng.uniform(-nn.v_init, nn.v_init, N_IN_O * Lo)
         return s
 
 
