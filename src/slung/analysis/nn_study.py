@@ -77,27 +77,39 @@ def _attitude_rms(result) -> float:
 
 def run_study(
     cases: tuple[str, ...] = tuple(CASES), methods: tuple[str, ...] = METHODS,
-    routes: tuple[str, ...] = ROUTES, on_run: Callable[[str], None] | None = None,
+    routes: tuple[str, ...] = ROUTES, on_run: Callable[[str], None] | None = None, threads: int = 2,
+    keep: dict[tuple[str, str, str], Any] | None = None,
 ) -> list[dict[str, Any]]:  # fmt: skip
     """One row per (case, route, method): status, position and attitude RMS [m, rad], and the
-    learning metrics for the networks."""
+    learning metrics for the networks. Runs fly in ``threads`` threads (the compiled loop
+    releases the GIL; the rows are the same for any count). ``keep``: a dict whose keys name
+    runs to keep; their (scenario, result) pairs are stored there."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from slung.simulation import simulate
 
-    rows = []
-    for case in cases:
-        for route in routes:
-            for method in methods:
-                sc = case_scenario(case, method, route)
-                if on_run is not None:
-                    on_run(sc.name)
-                r = simulate(sc)
-                row: dict[str, Any] = {"case": case, "route": route, "method": method,
-                                       "status": r.status.name, "position_rms": r.metrics()["rms_error"],
-                                       "attitude_rms": _attitude_rms(r)}  # fmt: skip
-                if sc.controller.kind == "nnflc":
-                    row.update(learning_metrics(r, sc))
-                rows.append(row)
-    return rows
+    keys = [(case, route, method) for case in cases for route in routes for method in methods]
+
+    def one(key: tuple[str, str, str]) -> dict[str, Any]:
+        case, route, method = key
+        sc = case_scenario(case, method, route)
+        if on_run is not None:
+            on_run(sc.name)
+        r = simulate(sc)
+        row: dict[str, Any] = {
+            "case": case, "route": route, "method": method, "status": r.status.name,
+            "position_rms": r.metrics()["rms_error"], "attitude_rms": _attitude_rms(r),
+        }  # fmt: skip
+        if sc.controller.kind == "nnflc":
+            row.update(learning_metrics(r, sc))
+        if keep is not None and key in keep:
+            keep[key] = (sc, r)
+        return row
+
+    if threads <= 1:
+        return [one(k) for k in keys]
+    with ThreadPoolExecutor(threads) as pool:
+        return list(pool.map(one, keys))
 
 
 def stressed_correlation(row: dict[str, Any]) -> float:

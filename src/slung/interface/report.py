@@ -13,6 +13,7 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
+from slung.interface.nn_report import nn_section
 from slung.interface.plots import (
     ANALYSIS_FIGURES,
     COMPARE_FIGURES,
@@ -177,7 +178,11 @@ def _cell(metrics: dict, key: str, scale: float | str | None) -> str:
 
 
 def results_markdown(
-    summary: dict[str, dict], thesis: list[str], others: list[str], robustness: str | None = None
+    summary: dict[str, dict],
+    thesis: list[str],
+    others: list[str],
+    robustness: str | None = None,
+    nn: str | None = None,
 ) -> str:
     """docs/results.md: the summary tables of ``slung reproduce``, one row per scenario."""
     head = "| scenario | " + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |\n"
@@ -205,6 +210,7 @@ def results_markdown(
         "reverse limit.\n\n"
         "## The thesis scenarios\n\n" + table(thesis) + "\n## Beyond the thesis\n\n" + table(others)
         + (f"\n## Robustness\n\n{ROBUSTNESS_INTRO}\n\n{robustness}" if robustness else "")
+        + (f"\n## The NN-FLC: what the network learns\n\n{nn}" if nn else "")
     )  # fmt: skip
 
 
@@ -254,6 +260,9 @@ def reproduce(
         rob_md.append(f"### {sweep_name}\n\n{text}\n\n{md}")
         rob_html.append(f"<h3>{sweep_name}</h3><p>{html.escape(text)}</p>{tbl}")
         rob_figures += figs
+    if on_start is not None:
+        on_start("the NN study")
+    nn_md, nn_html, nn_figures = nn_section(out)
     summary = {}
 
     def section(name: str) -> str:
@@ -275,7 +284,7 @@ def reproduce(
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
-    _write(out / "results.md", results_markdown(summary, names, others, "\n".join(rob_md)))
+    _write(out / "results.md", results_markdown(summary, names, others, "\n".join(rob_md), nn_md))
 
     def table(rows: list[str]) -> str:
         head = "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in SUMMARY_COLUMNS)
@@ -288,6 +297,7 @@ def reproduce(
         return f"<table><tr><th>scenario</th>{head}</tr>{body}</table>"
 
     anim_html = anims.html() if anims is not None else ""
+    NN_CAPTION = "learned output against the model error: the full network, each case on the square"
     departures = "".join(f"<li>{html.escape(d)}</li>" for d in DEPARTURES)
     doc = f"""<!doctype html><html><head><meta charset="utf-8"><title>slung — thesis reproduction</title>
 <style>{_CSS}</style></head><body>
@@ -325,6 +335,9 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 <section id="robustness"><h2>Robustness (beyond the thesis): the anti-swing methods</h2>
 <p>{html.escape(ROBUSTNESS_INTRO)}</p>{"".join(rob_html)}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in rob_figures)}
+</section>
+<section id="nn-learning"><h2>The NN-FLC: what the network learns (beyond the thesis)</h2>{nn_html}
+{"".join(f"<figure>{_img(p)}<figcaption>{NN_CAPTION}</figcaption></figure>" for p in nn_figures)}
 </section>
 </body></html>"""
     return _write(out / "report.html", doc)
