@@ -65,6 +65,7 @@ S_AXO, S_AYO, S_OCOUNT = 9, 10, 11  # the outer network's last outputs [m/s^2], 
 S_V = 12
 
 
+@njit(cache=True)
 def _block(n_in: int, L: int, n_out: int) -> int:
     """One network's share of the state: V, W, then per-sample scratch (x, sigma, z, tmp, gamma)."""
     return n_in * L + (L + 1) * n_out + n_in + (L + 1) + L + L + n_out
@@ -137,6 +138,20 @@ class NNFLCGains(FLCGains):
         return self
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _network(s: np.ndarray, i0: int, n_in: int, L: int, n_out: int) -> tuple[np.ndarray, ...]:
+    """Views of one network's block of the state from i0 (layout of :func:`_block`): V, W, and
+    the scratch x, sigma_hat, z, tmp, gamma."""
+    iw = i0 + n_in * L
+    ix_in = iw + (L + 1) * n_out
+    isig = ix_in + n_in
+    iz = isig + L + 1
+    itmp = iz + L
+    igam = itmp + L
+    return (s[i0:iw], s[iw:ix_in], s[ix_in:isig], s[isig:iz], s[iz:itmp], s[itmp:igam],
+            s[igam : igam + n_out])  # fmt: skip
+
+
 @njit(cache=True, error_model="numpy")
 def nnflc_step(
     c: np.ndarray, s: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
@@ -146,20 +161,7 @@ def nnflc_step(
     then the filtered phi_d, theta_d with their rates and accelerations, then the filtered yaw
     reference with its rate and acceleration."""
     L = int(c[N_L])
-    iv = S_V
-    iw = iv + N_IN * L
-    ix_in = iw + (L + 1) * N_OUT
-    isig = ix_in + N_IN
-    iz = isig + L + 1
-    itmp = iz + L
-    igam = itmp + L
-    v = s[iv:iw]
-    w = s[iw:ix_in]
-    xin = s[ix_in:isig]
-    sig = s[isig:iz]
-    z = s[iz:itmp]
-    tmp = s[itmp:igam]
-    gam = s[igam : igam + N_OUT]
+    v, w, xin, sig, z, tmp, gam = _network(s, S_V, N_IN, L, N_OUT)
 
     sign = c[F_SIGN]
     # the thrust and its vertical part nu_z are known only after the network's pass: the outer
@@ -244,7 +246,7 @@ def nnflc_step(
         s[S_OCOUNT] += 1.0
         if s[S_OCOUNT] >= c[N_OEVERY]:  # its first sample after outer_period, then every one
             s[S_OCOUNT] = 0.0
-            _outer_network(c, s, x, ref, igam + N_OUT, aux)
+            _outer_network(c, s, x, ref, S_V + _block(N_IN, L, N_OUT), aux)
     aux[0] = phi_d
     aux[1] = theta_d
     aux[2] = math.sqrt(wn)
@@ -268,20 +270,7 @@ def _outer_network(
     s[S_AYO] (and aux[17:19], held between its samples), then its tuning on gamma_o over its own
     period; its block of the state starts at i0; aux[19] = |W_o|."""
     L = int(c[N_LO])
-    iv = i0
-    iw = iv + N_IN_O * L
-    ix_in = iw + (L + 1) * N_OUT_O
-    isig = ix_in + N_IN_O
-    iz = isig + L + 1
-    itmp = iz + L
-    igam = itmp + L
-    v = s[iv:iw]
-    w = s[iw:ix_in]
-    xin = s[ix_in:isig]
-    sig = s[isig:iz]
-    z = s[iz:itmp]
-    tmp = s[itmp:igam]
-    gam = s[igam : igam + N_OUT_O]
+    v, w, xin, sig, z, tmp, gam = _network(s, i0, N_IN_O, L, N_OUT_O)
     vdx, vdy = flc.velocity_demand(c, x, ref)
     xin[0] = vdx
     xin[1] = vdy
