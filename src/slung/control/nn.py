@@ -50,15 +50,16 @@ def forward(
         y[c] = s
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: 0.63 -> 0.55 us a sample
 def update(
     v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
-    z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: np.ndarray, g: float, kappa: float,
+    z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: np.ndarray, f0: int, g: float, kappa: float,
     plain: bool, dt: float, tmp: np.ndarray, mode: int = FULL,
 ) -> tuple[float, float]:  # fmt: skip
     """One forward-Euler step of the tuning laws (``mode``: FULL, OUTPUT or BIAS); ``z``, ``sig``
-    from :func:`forward` at (v, w); ``f`` the output-layer rate of each output channel (F =
-    diag(f) acting on the output side, so each channel learns at its own rate).
+    from :func:`forward` at (v, w); ``f[f0 + c]`` the output-layer rate of output channel c
+    (F = diag(f) acting on the output side, so each channel learns at its own rate; an offset
+    into the caller's parameter array, not a slice: a view per sample costs).
 
     tmp: scratch of at least L floats (receives sigma_hat'^T W gamma). Returns the squared
     Frobenius norms of the new W and V (computed on the way).
@@ -89,7 +90,8 @@ def update(
             a -= sk * (1.0 - sk) * z[k - 1]
         for c in range(n_out):
             idx = k * n_out + c
-            wk = w[idx] + dt * (f[c] * a * gamma[c] - kap * f[c] * gn * w[idx])
+            fc = f[f0 + c]
+            wk = w[idx] + dt * (fc * a * gamma[c] - kap * fc * gn * w[idx])
             w[idx] = wk
             wn += wk * wk
     # V update: G x r^T - kappa G |gamma| V

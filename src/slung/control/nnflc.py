@@ -233,7 +233,7 @@ def nnflc_step(
     s[S_UPREV] = cmd[0]
     s[S_NUZPREV] = nu_z
     if c[N_LEARN] != 0.0:
-        wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c[N_FC : N_FC + N_OUT], c[N_GG], c[N_KAPPA],
+        wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c, N_FC, c[N_GG], c[N_KAPPA],
                         c[N_PLAIN] != 0.0, c[flc.F_TS], tmp, int(c[N_LEARN]))  # fmt: skip
     else:
         wn = 0.0
@@ -289,9 +289,8 @@ def _outer_network(
     s[S_AXO] = aux[17]
     s[S_AYO] = aux[18]
     if c[N_LEARN] != 0.0:
-        f = c[N_FC + N_OUT : N_FC + N_OUT + N_OUT_O]
-        wn, _ = update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, f, c[N_GO], c[N_KAPPAO], c[N_PLAIN] != 0.0,
-                       c[flc.F_TS] * c[N_OEVERY], tmp, int(c[N_LEARN]))  # fmt: skip
+        wn, _ = update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, c, N_FC + N_OUT, c[N_GO], c[N_KAPPAO],
+                       c[N_PLAIN] != 0.0, c[flc.F_TS] * c[N_OEVERY], tmp, int(c[N_LEARN]))  # fmt: skip
     else:
         wn = 0.0
         for k in range((L + 1) * N_OUT_O):
