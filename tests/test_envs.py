@@ -187,6 +187,7 @@ def test_bad_reset_options_are_refused_in_one_line(options, match):
     ("kwargs", "match"),
     [({"task": "land"}, "task"), ({"control_rate": 30.0}, "whole number of plant steps"),
      ({"goal_distance": (1.0, 40.0)}, "inside the arena"),
+     ({"task": "waypoint", "randomize": {"cable_length": (1.0, 4.5)}}, "leaves the load on the ground"),
      ({"randomize": {"load_mass": (2.0, 1.0)}}, "low <= high")],
 )  # fmt: skip
 def test_bad_configurations_are_refused_in_one_line(kwargs, match):

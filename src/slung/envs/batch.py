@@ -72,6 +72,15 @@ class EnvBatch:
         if not self.params.load_attached:
             raise ValueError("slung env: the plant must carry a load (load_attached = true)")
         self.n = n
+        rnd = config.randomize
+        L_max = rnd.cable_length[1] if rnd.cable_length is not None else self.params.L
+        drop = config.goal_climb if config.task == "waypoint" else config.perturbation[0]
+        lowest = config.altitude - drop
+        if lowest + self.params.hook_offset[2] - L_max <= 0.0:
+            raise ValueError(
+                f"slung env: a {L_max:g} m cable leaves the load on the ground at {lowest:g} m "
+                "(raise altitude or shorten the cable range)"
+            )
         self._kernel = step_envs if parallel else step_env
         g = np.zeros(NG)
         g[G_MODE] = ACTION_MODES[config.action]
