@@ -44,3 +44,15 @@ def test_a_gif_too_and_the_errors_are_one_line(saved, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
     res = CliRunner().invoke(app, ["animate", str(saved), "--out", str(tmp_path / "g.mp4")])
     assert res.exit_code == 2 and "pip install 'slung[video]'" in res.output and res.output.count("\n") == 1
+
+
+def test_a_window_of_the_run_and_a_window_outside_it(saved, tmp_path):
+    res = CliRunner().invoke(
+        app, ["animate", str(saved), "--out", str(tmp_path / "w.gif"), "--fps", "10", "--start", "0.5",
+              "--end", "1.5"],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    with Image.open(tmp_path / "w.gif") as im:
+        assert im.n_frames == 11  # 0.5, 0.6, ..., 1.5 s
+    res = CliRunner().invoke(app, ["animate", str(saved), "--out", str(tmp_path / "x.gif"), "--start", "3"])
+    assert res.exit_code == 2 and "start/end" in res.output and res.output.count("\n") == 1
