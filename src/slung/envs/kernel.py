@@ -93,31 +93,18 @@ def _observe(x: np.ndarray, goal: np.ndarray, failed: np.ndarray, hi: np.ndarray
 @njit(cache=True, error_model="numpy")
 def _command(
     g: np.ndarray, c: np.ndarray, p: np.ndarray, cs: np.ndarray, t: float, x: np.ndarray,
-    goal: np.ndarray, a: np.ndarray, s: np.ndarray,
+    a: np.ndarray, mode: int, ref: np.ndarray, cmd: np.ndarray, aux: np.ndarray, thr: np.ndarray,
+    failed: np.ndarray, u: np.ndarray,
 ) -> None:  # fmt: skip
-    """The rotor thrusts s[_THR:] and plant inputs s[_U:] for action a at state x."""
-    mode = int(g[G_MODE])
-    thr = s[_THR : _THR + 4]
-    failed = s[_FAILED : _FAILED + 4]
-    cmd = s[_CMD : _CMD + 4]
+    """The rotor thrusts ``thr`` and plant inputs ``u`` for action a at state x (``ref``: the
+    residual mode's reference, filled once per action)."""
     if mode == 2:  # the four rotor thrusts, [-1, 1] -> [T_lo, T_max]
         for j in range(4):
             lo = p[ix.P_TLO + j]
             thr[j] = 0.0 if failed[j] != 0.0 else lo + 0.5 * (a[j] + 1.0) * (p[ix.P_TMAX] - lo)
     else:
-        if mode == 0:  # residual on the FLC's outer loop: a hold at the goal plus accelerations
-            ref = s[_REF : _REF + 12]
-            ref[0] = goal[0]
-            ref[1] = goal[1]
-            ref[2] = goal[2]
-            ref[3] = goal[3] + g[G_RES_YAW] * a[3]
-            for j in range(4, 8):
-                ref[j] = 0.0
-            ref[8] = g[G_RES_A] * a[0]
-            ref[9] = g[G_RES_A] * a[1]
-            ref[10] = g[G_RES_A] * a[2]
-            ref[11] = 0.0
-            flc_step(c, cs, t, x, ref, cmd, s[_AUX : _AUX + 20])
+        if mode == 0:  # residual on the FLC's outer loop
+            flc_step(c, cs, t, x, ref, cmd, aux)
         else:  # collective thrust [0, 4 T_max] and body rates through a rate loop
             wp = g[G_RATE_RP] * a[1]
             wq = g[G_RATE_RP] * a[2]
@@ -129,7 +116,7 @@ def _command(
             cmd[2] = iyy * kw * (wq - qq) + (ixx - izz) * pp * rr
             cmd[3] = izz * kw * (wr - rr) + (iyy - ixx) * pp * qq
         unmix_into(p, cmd, failed, thr)
-    mix_into(p, thr, s[_U : _U + 4])
+    mix_into(p, thr, u)
 
 
 @njit(cache=True, error_model="numpy")
@@ -140,25 +127,42 @@ def _advance_row(
 ) -> None:  # fmt: skip
     """One action of row i: substeps RK4 steps, then its observation, reward and status."""
     dt = g[G_DT]
-    u = s[_U : _U + 4]
-    failed = s[_FAILED : _FAILED + 4]
-    xn = s[_XN : _XN + 16]
+    mode = int(g[G_MODE])
+    xn, k1, k2, k3, k4 = (
+        s[_XN : _XN + 16],
+        s[_K1 : _K1 + 16],
+        s[_K2 : _K2 + 16],
+        s[_K3 : _K3 + 16],
+        s[_K4 : _K4 + 16],
+    )
+    xt, kin, ref, cmd = s[_XT : _XT + 16], s[_KIN : _KIN + 6], s[_REF : _REF + 12], s[_CMD : _CMD + 4]
+    aux, thr, u, failed = s[_AUX : _AUX + 20], s[_THR : _THR + 4], s[_U : _U + 4], s[_FAILED : _FAILED + 4]
+    if mode == 0:  # the residual's reference: a hold at the goal plus the action's accelerations
+        ref[0] = goal[0]
+        ref[1] = goal[1]
+        ref[2] = goal[2]
+        ref[3] = goal[3] + g[G_RES_YAW] * a[3]
+        for j in range(4, 8):
+            ref[j] = 0.0
+        ref[8] = g[G_RES_A] * a[0]
+        ref[9] = g[G_RES_A] * a[1]
+        ref[10] = g[G_RES_A] * a[2]
+        ref[11] = 0.0
     code = -1
     for _ in range(int(g[G_NSUB])):
         ti = t[i]
         for j in range(4):
             failed[j] = 1.0 if ti >= fail_t[j] else 0.0
-        _command(g, c, p, cs, ti, x, goal, a, s)
+        _command(g, c, p, cs, ti, x, a, mode, ref, cmd, aux, thr, failed, u)
         h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-        rk4_step(x, u, h_rot, p, dt, xn, s[_K1 : _K1 + 16], s[_K2 : _K2 + 16], s[_K3 : _K3 + 16],
-                 s[_K4 : _K4 + 16], s[_XT : _XT + 16])  # fmt: skip
+        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
         for j in range(ix.NX):
             x[j] = xn[j]
         t[i] = ti + dt
         if x[ix.Z] <= 0.0:
             code = _CRASHED
         else:
-            code = check_limits(x, p, lim, s[_KIN : _KIN + 6])
+            code = check_limits(x, p, lim, kin)
             if code < 0:
                 e2 = (goal[0] - x[ix.X]) ** 2 + (goal[1] - x[ix.Y]) ** 2 + (goal[2] - x[ix.Z]) ** 2
                 if e2 > g[G_ARENA] * g[G_ARENA]:
