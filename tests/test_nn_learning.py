@@ -9,7 +9,7 @@ import slung
 from slung.analysis.nn import learning_target
 from slung.analysis.nn_study import CASES, case_scenario, run_study
 from slung.control.nnflc import N_IN, N_OUT, S_V, NNFLCController, NNFLCGains, NNGains
-from slung.scenarios.schema import Scenario
+from slung.scenarios.schema import Scenario, ScenarioError
 from slung.status import SimStatus
 
 
@@ -115,3 +115,12 @@ def test_weights_stay_bounded_for_ten_minutes(case):
     for name in ("W_norm", "V_norm", "W_outer_norm"):
         w = r[name]
         assert np.all(np.isfinite(w)) and w[t > 300].max() <= 1.5 * w[t <= 300].max() + 1e-3, name
+
+
+def test_an_outer_period_that_is_not_whole_control_periods_is_refused_in_one_line():
+    data = case_scenario("drag-nnflc", "full").model_dump()
+    data["controller"]["gains"]["nn"]["outer_period"] = 0.0125
+    data["control_period"] = 0.005
+    with pytest.raises(ScenarioError, match="outer_period: a whole number of control periods") as exc:
+        Scenario.from_dict(data)
+    assert "\n" not in str(exc.value)

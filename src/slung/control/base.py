@@ -70,6 +70,9 @@ class ControllerSpec(BaseModel):
         if self.needs_rotor_failure and failure is None:
             raise ValueError(f"controller: kind '{self.kind}' needs an events.rotor_failure to tolerate")
 
+    def check_timing(self, control_period: float) -> None:
+        """Raise ValueError when a gain's period does not suit the control period [s]."""
+
     def build(self, nominal: Params, control_period: float, failure: RotorFailureInfo | None) -> Controller:
         """The controller on its nominal parameters (``failure``: the scenario's rotor failure)."""
         return self.controller(nominal, self.gains, control_period)

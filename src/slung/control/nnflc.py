@@ -54,9 +54,9 @@ LEARNING = {"off": 0.0, "full": float(FULL), "output": float(OUTPUT), "bias": fl
 """``NNGains.learning`` -> the kernel's mode (``control/nn.py``)."""
 
 # extra parameters after the FLC's
-(N_L, N_F, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = range(flc.NCP_FLC, flc.NCP_FLC + 9)
-(N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = range(flc.NCP_FLC + 9, flc.NCP_FLC + 14)
-N_FC = flc.NCP_FLC + 14  # 4 per-channel output rates of the inner network, then 2 of the outer
+(N_L, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = range(flc.NCP_FLC, flc.NCP_FLC + 8)
+(N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = range(flc.NCP_FLC + 8, flc.NCP_FLC + 13)
+N_FC = flc.NCP_FLC + 13  # the output rates: 4 of the inner network's channels, 2 of the outer
 NCP_NN = N_FC + 6
 
 # state layout: filters (tilt, yaw), previous thrust and nu_z, then the network
@@ -110,7 +110,7 @@ class NNGains(BaseModel):
     outer_period: float = Field(
         0.01,
         gt=0,
-        description="outer network's sample period [s] (the outer loop is slow), >= the control period",
+        description="outer network's sample period [s] (the outer loop is slow), whole control periods",
     )
     v_init: float = Field(0.1, ge=0, description="V(0) entries uniform in [-v_init, v_init]")
     seed: int = Field(0, ge=0, description="seed of V(0) (W(0) = 0), a non-negative integer")
@@ -159,7 +159,7 @@ def nnflc_step(
 ) -> None:  # fmt: skip
     """One NN-FLC sample. aux: phi_d, theta_d, |W|, |V|, nn_phi, nn_theta, nn_psi, nn_z,
     then the filtered phi_d, theta_d with their rates and accelerations, then the filtered yaw
-    reference with its rate and acceleration."""
+    reference with its rate and acceleration; with the outer network nn_x, nn_y, |W_o|."""
     L = int(c[N_L])
     v, w, xin, sig, z, tmp, gam = _network(s, S_V, N_IN, L, N_OUT)
 
@@ -321,14 +321,14 @@ class NNFLCController(KernelController):
         nn = self.gains.nn
         c = np.zeros(NCP_NN)
         c[: flc.NCP_FLC] = flc_parameters(self.nominal, self.gains, self.control_period)
-        c[N_L], c[N_F], c[N_GG], c[N_KAPPA] = nn.hidden, nn.F, nn.G, nn.kappa
+        c[N_L], c[N_GG], c[N_KAPPA] = nn.hidden, nn.G, nn.kappa
         c[N_KZ], c[N_ZB] = nn.K_z, nn.Z_B
         c[N_PLAIN] = 1.0 if nn.plain_laws else 0.0
         c[N_LEARN] = LEARNING[nn.learning]
         c[N_FF] = 1.0 if nn.hover_feedforward else 0.0
         c[N_OUTER] = 1.0 if nn.outer else 0.0
         c[N_LO], c[N_GO], c[N_KAPPAO] = nn.hidden_outer, nn.G_outer, nn.kappa_outer
-        c[N_OEVERY] = max(1, round(nn.outer_period / self.control_period))
+        c[N_OEVERY] = max(1, round(nn.outer_period / self.control_period))  # scenarios: check_timing
         f_att = nn.F if nn.F_attitude is None else nn.F_attitude
         c[N_FC : N_FC + 6] = (f_att, f_att, f_att, nn.F, nn.F_outer, nn.F_outer)
         return c
@@ -353,3 +353,12 @@ class NNFLCSpec(ControllerSpec):
     controller = NNFLCController
     kind: Literal["nnflc"] = "nnflc"
     gains: NNFLCGains = Field(default_factory=NNFLCGains)
+
+    def check_timing(self, control_period: float) -> None:
+        nn = self.gains.nn
+        n = nn.outer_period / control_period
+        if nn.outer and (round(n) < 1 or abs(n - round(n)) > 1e-9 * n):
+            raise ValueError(
+                f"controller.gains.nn.outer_period: a whole number of control periods of "
+                f"{control_period:g} s (got {nn.outer_period:g} s)"
+            )

@@ -240,6 +240,7 @@ class Scenario(BaseModel):
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
         self.controller.check_rotor_failure(self.rotor_failure)
+        self.controller.check_timing(self.control_period)
         if self.antiswing.enabled and not self.params.load_attached:
             raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
         if self.initial.position[2] < 0.0:
