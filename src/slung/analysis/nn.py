@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from slung.params import Params
+from slung.plant.coupled import rotation_from_trig
 
 __all__ = [
     "CHANNELS",
@@ -78,19 +79,8 @@ def inner_dynamics(result, params: Params, Lambda: tuple[float, ...], exact: boo
         f_z = M * (result["az_ref"] + Lambda[3] * ez_dot) + params.k_t * result["vz"] + M * params.g
         return np.column_stack([f_eta, f_z])
     F = np.stack([result["Fx"], result["Fy"], result["Fz"]], axis=1)
-    spsi, cpsi = np.sin(psi), np.cos(psi)
-    R = np.empty((len(phi), 3, 3))  # ZYX body -> world
-    R[:, 0, 0], R[:, 0, 1], R[:, 0, 2] = (
-        cpsi * cth,
-        cpsi * sth * sph - spsi * cph,
-        cpsi * sth * cph + spsi * sph,
-    )
-    R[:, 1, 0], R[:, 1, 1], R[:, 1, 2] = (
-        spsi * cth,
-        spsi * sth * sph + cpsi * cph,
-        spsi * sth * cph - cpsi * sph,
-    )
-    R[:, 2, 0], R[:, 2, 1], R[:, 2, 2] = -sth, cth * sph, cth * cph
+    R = np.stack(rotation_from_trig.py_func(cph, sph, cth, sth, np.cos(psi), np.sin(psi)), axis=1)
+    R = R.reshape(-1, 3, 3)  # ZYX body -> world (the plant's own formula, elementwise)
     F_body = np.einsum("nji,nj->ni", R, F)  # R^T F
     body -= np.cross(np.asarray(params.hook_offset), F_body)  # the load's moment helps or hinders
     f_eta = np.einsum("nji,nj->ni", W, body)
@@ -107,10 +97,10 @@ def outer_model_error(result, scenario) -> np.ndarray:
     network that adds exactly this to the demand makes the vehicle accelerate as demanded."""
     p, nominal, gains = scenario.params, scenario.nominal_params, scenario.controller.gains
     phi, theta, psi = result["phi"], result["theta"], result["psi"]
-    sph, cph, sth = np.sin(phi), np.cos(phi), np.sin(theta)
-    spsi, cpsi = np.sin(psi), np.cos(psi)
+    r = rotation_from_trig.py_func(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi),
+                                   np.sin(psi))  # fmt: skip
     u = result["u"]
-    thrust = np.stack([u * (cpsi * sth * cph + spsi * sph), u * (spsi * sth * cph - cpsi * sph)], axis=1)
+    thrust = np.stack([u * r[2], u * r[5]], axis=1)  # u R e3, horizontal
     v = np.stack([result["vx"], result["vy"]], axis=1)
     wind = np.stack([result["wind_x"], result["wind_y"]], axis=1) if "wind_x" in result.dataset else 0.0
     F = np.stack([result["Fx"], result["Fy"]], axis=1)
