@@ -43,7 +43,7 @@ from slung.envs.kernel import (
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.model import params_array
-from slung.simulation.loop import LIM_ATT, LIM_BOUND, LIM_CABLE, LIM_GROUND, LIM_LOAD_VZ, LIM_TRACK
+from slung.simulation.loop import LIM, LIM_ATT, LIM_BOUND, LIM_CABLE, LIM_GROUND, LIM_LOAD_VZ
 
 __all__ = ["OPTIONS", "EnvBatch", "observation_bounds"]
 
@@ -94,7 +94,7 @@ class EnvBatch:
         g[G_PEN] = config.terminal_penalty
         g[G_ARENA] = config.arena
         self.g = g
-        lim = np.zeros(len(range(LIM_TRACK + 1)))
+        lim = np.zeros(len(LIM))
         lim[LIM_ATT], lim[LIM_CABLE], lim[LIM_BOUND] = config.att_max, config.cable_max, _STATE_BOUND
         lim[LIM_GROUND], lim[LIM_LOAD_VZ] = 1.0, -1.0  # the load touching the ground ends it
         self.lim = lim

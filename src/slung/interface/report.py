@@ -297,7 +297,7 @@ def reproduce(
         return f"<table><tr><th>scenario</th>{head}</tr>{body}</table>"
 
     anim_html = anims.html() if anims is not None else ""
-    NN_CAPTION = "learned output against the model error: the full network, each case on the square"
+    nn_caption = "learned output against the model error: the full network, each case on the square"
     departures = "".join(f"<li>{html.escape(d)}</li>" for d in DEPARTURES)
     doc = f"""<!doctype html><html><head><meta charset="utf-8"><title>slung — thesis reproduction</title>
 <style>{_CSS}</style></head><body>
@@ -337,7 +337,7 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in rob_figures)}
 </section>
 <section id="nn-learning"><h2>The NN-FLC: what the network learns (beyond the thesis)</h2>{nn_html}
-{"".join(f"<figure>{_img(p)}<figcaption>{NN_CAPTION}</figcaption></figure>" for p in nn_figures)}
+{"".join(f"<figure>{_img(p)}<figcaption>{nn_caption}</figcaption></figure>" for p in nn_figures)}
 </section>
 </body></html>"""
     return _write(out / "report.html", doc)
