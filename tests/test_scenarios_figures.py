@@ -7,7 +7,7 @@ import json
 import pytest
 
 import slung
-from golden import GOLDEN, snapshot
+from golden import GOLDEN, figures, gains_of, mismatches, perturbed, snapshot
 from slung.interface.plots import (
     ANALYSIS_FIGURES,
     COMPARE_FIGURES,
@@ -16,7 +16,7 @@ from slung.interface.plots import (
     save_comparisons,
     save_figures,
 )
-from slung.scenarios.schema import bundled, describe_bundled, load
+from slung.scenarios.schema import Scenario, bundled, describe_bundled, load, read_bundled
 
 GOLDEN_DATA = json.loads(GOLDEN.read_text())
 
@@ -38,11 +38,27 @@ def test_bundled_scenario_runs(name):
         assert group in FIGURES or group in COMPARE_FIGURES or group in ANALYSIS_FIGURES
     for other in sc.report.compare:
         assert other in bundled()
-    expected = GOLDEN_DATA[name]  # a refactor keeps every bundled result to 1e-9
-    got = snapshot(r)
-    assert got["status"] == expected["status"]
-    assert got["final_state"] == pytest.approx(expected["final_state"], rel=1e-9, abs=1e-9)
-    assert got["metrics"] == pytest.approx(expected["metrics"], rel=1e-9, abs=1e-12)
+    # a refactor keeps every bundled result: to 1e-9, or within the run's own measured
+    # sensitivity where it is chaotic (tests/golden.py)
+    assert mismatches(snapshot(r), GOLDEN_DATA[name]) == []
+
+
+@pytest.mark.parametrize("name", bundled())
+def test_golden_catches_a_1e_6_change_of_a_gain(name):
+    """The per-run margins still catch a real change: one of the controller's gains
+    (tests/golden.py gains_of: position, altitude, yaw, command filter) × (1 + 1e-6) fails the
+    golden comparison on every bundled run but the hover equilibrium, where no gain acts."""
+    data = read_bundled(name)
+    base = figures(snapshot(slung.simulate(Scenario.from_dict(data))))
+    largest = 0.0
+    for gain in gains_of(load(name)):
+        changed = snapshot(slung.simulate(Scenario.from_dict(perturbed(data, gain, 1e-6))))
+        if mismatches(changed, GOLDEN_DATA[name]):
+            return
+        moved = figures(changed)
+        largest = max(largest, *(abs(v - base[k]) / max(1.0, abs(base[k])) for k, v in moved.items()))
+    assert name == "hover" and largest < 1e-15, (name, largest)  # at rest on its hold point throughout
+    assert [base[f"final_state.{n}"] for n in "xyz"] == pytest.approx([0.0, 0.0, 5.0], abs=1e-12)
 
 
 def test_every_figure_function_writes_a_file(tmp_path):
