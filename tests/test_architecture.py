@@ -16,6 +16,7 @@ SRC = Path(slung.__file__).parent
 
 LAYERS = {
     "slung._cache_guard": 0,
+    "slung._threads": 0,
     "slung.params": 0,
     "slung.status": 0,
     "slung.plant": 1,

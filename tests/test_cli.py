@@ -175,3 +175,38 @@ def test_csv_export_has_every_variable_with_units_and_the_same_numbers(tmp_path)
     assert res.exit_code == 0 and out.read_text() == (tmp_path / "h" / "result.csv").read_text()
     bad = runner.invoke(app, ["export", str(tmp_path / "missing.nc"), "--csv", str(out)])
     assert bad.exit_code == 2 and "cannot read" in bad.output
+
+
+def test_reproduce_interrupted_leaves_the_old_report_and_no_process(tmp_path):
+    """Ctrl-C while the sweeps run and the GIFs render: one line, exit 130 within 2 s, the old
+    report untouched, no half-built folder, no side process left behind."""
+    import signal
+    import time
+
+    out = tmp_path / "report"
+    out.mkdir()
+    (out / "report.html").write_text("the old report")
+
+    def spawned() -> set[str]:
+        pgrep = ["pgrep", "-f", "multiprocessing.spawn import spawn_main"]
+        return set(subprocess.run(pgrep, capture_output=True, text=True).stdout.split())
+
+    before = spawned()
+    exe = Path(sys.executable).with_name("slung")
+    proc = subprocess.Popen([str(exe), "reproduce", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    building = tmp_path / ".report.building"
+    deadline = time.monotonic() + 120
+    while not (building / "robustness").exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert (building / "animations" / ".runs").exists() and spawned() - before  # the GIFs' process
+    proc.send_signal(signal.SIGINT)
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 2.0
+    assert proc.returncode == 130
+    assert err.strip().splitlines() == [f"interrupted: {out} is as it was"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+    assert [p.name for p in out.iterdir()] == ["report.html"]
+    assert (out / "report.html").read_text() == "the old report"
+    assert spawned() - before == set()

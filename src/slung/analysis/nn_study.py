@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from slung._threads import thread_map
 from slung.analysis.nn import learning_metrics
 from slung.scenarios.schema import Scenario, load
 
@@ -84,8 +85,6 @@ def run_study(
     learning metrics for the networks. Runs fly in ``threads`` threads (the compiled loop
     releases the GIL; the rows are the same for any count). ``keep``: a dict whose keys name
     runs to keep; their (scenario, result) pairs are stored there."""
-    from concurrent.futures import ThreadPoolExecutor
-
     from slung.simulation import simulate
 
     keys = [(case, route, method) for case in cases for route in routes for method in methods]
@@ -108,8 +107,7 @@ def run_study(
 
     if threads <= 1:
         return [one(k) for k in keys]
-    with ThreadPoolExecutor(threads) as pool:
-        return list(pool.map(one, keys))
+    return thread_map(one, keys, threads)
 
 
 def stressed_correlation(row: dict[str, Any]) -> float:

@@ -154,7 +154,7 @@ def tune_antiswing(
         default = flown({"enabled": True, "method": "tdf", "preset": "default"})
         tuned = flown({"enabled": True, "method": "tdf", "k": k, "tau": tau, "velocity": velocity})
     finally:
-        pool.shutdown()
+        pool.shutdown(cancel_futures=True)
 
     def mean(runs: list[tuple[bool, dict[str, float]]]) -> dict[str, float]:
         keys = ("excess_swing_rms", "after_stop_residual", "swing_peak", "rms_error")

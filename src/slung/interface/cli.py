@@ -160,13 +160,18 @@ def export(
 
 @app.command()
 def reproduce(
-    out: Annotated[Path, typer.Option("--out", "-o", help="report folder")] = Path("report"),
+    out: Annotated[Path, typer.Option("--out", "-o", help="report folder (replaced when complete)")] = Path(
+        "report"
+    ),
     animations: Annotated[
         bool, typer.Option(help="GIFs of a few key flights, linked from the report")
     ] = True,
 ) -> None:
     """Run every thesis scenario (figures) and every other bundled one (metrics): report.html,
-    metrics.json and results.md."""
+    metrics.json and results.md. Built aside and swapped in when complete: Ctrl-C leaves the old
+    report as it was."""
+    from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
+
     from slung.interface.report import reproduce as run_all
     from slung.interface.report import thesis_scenarios
     from slung.scenarios.schema import bundled
@@ -174,20 +179,35 @@ def reproduce(
     names = thesis_scenarios()
     total = len(bundled())
     t0 = time.perf_counter()
-    with _progress() as bar:
-        done = {"n": -1}
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(),
+                   TimeElapsedColumn(), transient=True)  # fmt: skip
+    task = bar.add_task("starting", total=1.0)
+    seen: list[str] = []
 
-        def start(name: str) -> None:
-            done["n"] += 1
-            bar.update(description=f"{name} ({done['n'] + 1}/{total})", completed=0.0)
+    def stage(what: str, done: float, of: int) -> None:
+        group = "the bundled scenarios" if what.startswith("scenario ") else what
+        if not seen or seen[-1] != group:  # a new stage: the last one's line stays on the terminal
+            if seen and bar.console.is_terminal:
+                bar.console.print(f"{seen[-1]}: done at {time.perf_counter() - t0:.0f} s")
+            seen.append(group)
+        label = f"{what} ({int(done) + 1}/{of})" if what.startswith("scenario ") else what
+        bar.update(task, description=label, completed=done, total=max(of, 1))
 
-        path = run_all(
-            out, names, on_start=start, progress=lambda f: bar.update(completed=f), animations=animations
-        )
+    try:
+        with bar:
+            path = run_all(out, names, stage=stage, animations=animations)
+    except KeyboardInterrupt:
+        _fail_interrupted(f"{out} is as it was")
+        return
     typer.echo(
         f"{len(names)} thesis scenarios with figures and {total - len(names)} more in "
         f"{time.perf_counter() - t0:.1f} s; report: {path}"
     )
+
+
+def _fail_interrupted(what: str) -> None:
+    typer.secho(f"interrupted: {what}", fg=typer.colors.YELLOW, err=True)
+    raise typer.Exit(130)
 
 
 @app.command()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import html
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -98,10 +99,19 @@ def _figure(kept: dict, path: Path) -> Path:
     return path
 
 
-def nn_section(out: Path) -> tuple[str, str, list[Path]]:
-    """(markdown, html, figures) of the NN section; the figure is written into ``out``."""
+def nn_section(out: Path, progress: Callable[[int, int], None] | None = None) -> tuple[str, str, list[Path]]:
+    """(markdown, html, figures) of the NN section; the figure is written into ``out``;
+    ``progress(runs started, runs in all)``."""
     kept: dict = dict.fromkeys(((case, "square", "full") for case in CASES), None)
-    rows = run_study(keep=kept)
+    total = len(CASES) * len(ROUTES) * len(METHODS)
+    started = []
+
+    def on_run(name: str) -> None:
+        started.append(name)
+        if progress is not None:
+            progress(len(started), total)
+
+    rows = run_study(keep=kept, on_run=on_run)
     tracking, learning = _tables(rows)
     md = f"{NN_INTRO}\n\nPosition RMS [m]:\n\n{_md(tracking)}\nLearning:\n\n{_md(learning)}"
     body = f"<p>{html.escape(NN_INTRO)}</p><h3>Position RMS [m]</h3>{_html(tracking)}"

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import shutil
 from collections.abc import Callable
 from pathlib import Path
 
@@ -214,20 +215,51 @@ def results_markdown(
     )  # fmt: skip
 
 
+Stage = Callable[[str, float, int], None]
+"""Progress of ``slung reproduce``: (what is being done, how much of it is done, of how many)."""
+
+
 def reproduce(
     out: str | Path,
     names: list[str] | None = None,
-    on_start: Callable[[str], None] | None = None,
-    progress: Callable[[float], None] | None = None,
+    stage: Stage | None = None,
     animations: bool = True,
 ) -> Path:
     """Run the thesis scenarios into ``out`` (figures, report sections) and every other bundled
     scenario (metrics only); writes report.html, metrics.json and results.md (and, with
     ``animations``, the GIFs of ``report_animations.ANIMATIONS`` in out/animations); returns the path of
-    report.html."""
-    from slung.simulation import simulate
+    report.html.
 
+    The report is built in a hidden folder beside ``out`` and swapped in only when complete: an
+    error or Ctrl-C leaves ``out`` as it was (a previous report whole, or nothing)."""
     out = Path(out)
+    build = out.with_name(f".{out.name}.building")
+    if build.exists():  # left by a process that was killed
+        shutil.rmtree(build)
+    try:
+        _build(build, names, stage or (lambda what, done, total: None), animations)
+        _swap(build, out)
+    finally:
+        shutil.rmtree(build, ignore_errors=True)
+    return out / "report.html"
+
+
+def _swap(build: Path, out: Path) -> None:
+    """Put the finished ``build`` folder in the place of ``out`` (two renames)."""
+    old = out.with_name(f".{out.name}.old")
+    if old.exists():
+        shutil.rmtree(old)
+    if out.exists():
+        out.rename(old)
+    build.rename(out)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool) -> None:
+    from slung.simulation import simulate
+    from slung.sweep.execute import warm
+
+    out.mkdir(parents=True)
     names = names if names is not None else thesis_scenarios()
     scenarios = {name: load(name) for name in names}
     for sc in list(scenarios.values()):  # runs a comparison needs, even if not asked for
@@ -241,31 +273,50 @@ def reproduce(
     others = [n for n in bundled() if n not in names]
     for name in others:
         scenarios.setdefault(name, load(name))
+    kinds = {}
+    for sc in scenarios.values():
+        kinds.setdefault(sc.controller.kind, sc)
+    for k, sc in enumerate(kinds.values()):  # numba compiles each loop once (cached afterwards)
+        stage("compiling the kernels (numba; only the first time)", k, len(kinds))
+        warm(sc)
     results: dict[str, Result] = {}
-    for name, sc in scenarios.items():
-        if on_start is not None:
-            on_start(name)
-        results[name] = simulate(sc, progress=progress)
+    n = len(scenarios)
+    for k, (name, sc) in enumerate(scenarios.items()):
+        results[name] = simulate(sc, progress=lambda f, k=k, name=name: stage(f"scenario {name}", k + f, n))
     anims = Animations(results, out) if animations else None  # rendered beside the rest
+    try:
+        _write_all(out, names, others, scenarios, results, stage, anims)
+    finally:
+        if anims is not None:
+            anims.stop()
+
+
+def _write_all(
+    out: Path, names: list[str], others: list[str], scenarios: dict[str, Scenario],
+    results: dict[str, Result], stage: Stage, anims: Animations | None,
+) -> None:  # fmt: skip
+    """The sweeps, the NN study, every section's figures and the report's files."""
     rob_md, rob_html, rob_figures = [], [], []
     for sweep_name in ROBUSTNESS_SWEEPS:
-        if on_start is not None:
-            on_start(f"sweep {sweep_name}")
         ds, figs, spec = run_robustness(
             sweep_name, out / "robustness" / sweep_name,
-            None if progress is None else (lambda d, f, n: progress(d / n)),
+            lambda d, f, n, sweep_name=sweep_name: stage(f"sweep {sweep_name}", d, n),
         )  # fmt: skip
         md, tbl = robustness_tables(ds, next(iter(spec.vary.grid)), spec.runs, spec.output.metrics)
         text = ROBUSTNESS_TEXT[sweep_name]
         rob_md.append(f"### {sweep_name}\n\n{text}\n\n{md}")
         rob_html.append(f"<h3>{sweep_name}</h3><p>{html.escape(text)}</p>{tbl}")
         rob_figures += figs
-    if on_start is not None:
-        on_start("the NN study")
-    nn_md, nn_html, nn_figures = nn_section(out)
+    nn_md, nn_html, nn_figures = nn_section(out, lambda done, total: stage("the NN-FLC study", done, total))
     summary = {}
+    n_sections = sum(1 for _ in names) + sum(
+        1 for n in others if scenarios[n].wind is not None or scenarios[n].report.compare
+    )
+    written = []
 
     def section(name: str) -> str:
+        stage("figures", len(written), n_sections)
+        written.append(name)
         sc, result = scenarios[name], results[name]
         figures = write_run(result, out / name)
         if sc.report.compare:
@@ -296,7 +347,10 @@ def reproduce(
         )
         return f"<table><tr><th>scenario</th>{head}</tr>{body}</table>"
 
-    anim_html = anims.html() if anims is not None else ""
+    anim_html = ""
+    if anims is not None:
+        anims.wait(lambda done, total: stage("animations (GIF)", done, total))
+        anim_html = anims.html()
     nn_caption = "learned output against the model error: the full network, each case on the square"
     departures = "".join(f"<li>{html.escape(d)}</li>" for d in DEPARTURES)
     doc = f"""<!doctype html><html><head><meta charset="utf-8"><title>slung — thesis reproduction</title>
@@ -340,7 +394,7 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 {"".join(f"<figure>{_img(p)}<figcaption>{nn_caption}</figcaption></figure>" for p in nn_figures)}
 </section>
 </body></html>"""
-    return _write(out / "report.html", doc)
+    _write(out / "report.html", doc)
 
 
 def _write(path: Path, text: str) -> Path:

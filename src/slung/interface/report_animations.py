@@ -2,14 +2,18 @@
 
 Rendering frames holds the GIL (matplotlib), so a thread would not overlap it with the rest of
 ``slung reproduce``; one spawned process does, on the second core. Each run travels as a
-netCDF file in ``out/animations/.runs`` (removed once rendered).
+netCDF file in ``out/animations/.runs`` (removed once rendered). The process never sees Ctrl-C
+(it starts with SIGINT ignored, which Python then leaves so): the report stops it
+(:meth:`Animations.stop`), so an interrupt prints no traceback from it and leaves no process.
 """
 
 from __future__ import annotations
 
 import html
 import multiprocessing
-from concurrent.futures import Future, ProcessPoolExecutor
+import shutil
+import signal
+from collections.abc import Callable
 from pathlib import Path
 
 from slung.simulation.result import Result
@@ -26,14 +30,14 @@ linked, not embedded (about 0.4 to 1.6 MB each)."""
 ANIMATION_FPS = 10.0
 
 
-def _render(nc: str, gif: str, start: float, end: float) -> str:
+def _render_all(jobs: list[tuple[str, str, float, float]]) -> None:
+    """The side process: each (result.nc, gif, start, end) in turn."""
     from slung.interface.animate import animate
     from slung.simulation.result import load_result
 
-    result = load_result(nc)
-    animate(result, gif, fps=ANIMATION_FPS, dpi=60, start=start, end=end)
-    Path(nc).unlink()
-    return gif
+    for nc, gif, start, end in jobs:
+        animate(load_result(nc), gif, fps=ANIMATION_FPS, dpi=60, start=start, end=end)
+        Path(nc).unlink()
 
 
 class Animations:
@@ -41,37 +45,56 @@ class Animations:
 
     def __init__(self, results: dict[str, Result], out: Path) -> None:
         self.out = out
-        self.jobs: list[tuple[str, float, float, str, Future]] = []
-        todo = [n for n in ANIMATIONS if n in results]
-        self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) if todo else None
+        self.items: list[tuple[str, float, float, str, Path]] = []
+        jobs = []
         runs = out / "animations" / ".runs"
-        for name in todo:
+        for name in (n for n in ANIMATIONS if n in results):
             (t0, t1), caption = ANIMATIONS[name]
             runs.mkdir(parents=True, exist_ok=True)
             nc = runs / f"{name}.nc"
             results[name].save(nc)
             gif = out / "animations" / f"{name}.gif"
-            self.jobs.append((name, t0, t1, caption, self.pool.submit(_render, str(nc), str(gif), t0, t1)))
+            self.items.append((name, t0, t1, caption, gif))
+            jobs.append((str(nc), str(gif), t0, t1))
+        self.process = None
+        if jobs:
+            ctx = multiprocessing.get_context("spawn")
+            self.process = ctx.Process(target=_render_all, args=(jobs,), daemon=True)
+            old = signal.signal(signal.SIGINT, signal.SIG_IGN)  # an ignored signal stays so in it
+            try:
+                self.process.start()
+            finally:
+                signal.signal(signal.SIGINT, old)
+
+    def wait(self, progress: Callable[[int, int], None] | None = None) -> None:
+        """Wait for the GIFs, calling ``progress(done, total)`` as they appear."""
+        if self.process is None:
+            return
+        total = len(self.items)
+        while self.process.is_alive():
+            self.process.join(0.2)
+            if progress is not None:
+                progress(sum(gif.exists() for *_, gif in self.items), total)
+        if self.process.exitcode != 0:
+            raise RuntimeError(f"the animations' process failed (exit code {self.process.exitcode})")
+        shutil.rmtree(self.out / "animations" / ".runs", ignore_errors=True)
+
+    def stop(self) -> None:
+        """Stop the side process now (on an interrupt or an error elsewhere)."""
+        if self.process is not None and self.process.is_alive():
+            self.process.terminate()
+            self.process.join(2.0)
+            if self.process.is_alive():
+                self.process.kill()
+                self.process.join()
 
     def html(self) -> str:
-        """The report's Animations section (empty when there are none), once all are written."""
-        items = []
-        try:
-            for name, t0, t1, caption, job in self.jobs:
-                gif = Path(job.result())
-                rel = html.escape(gif.relative_to(self.out).as_posix())
-                items.append(
-                    f'<li><a href="{rel}">{html.escape(name)}</a>, {t0:g} to {t1:g} s: '
-                    f"{html.escape(caption)}</li>"
-                )
-        finally:
-            if self.pool is not None:
-                self.pool.shutdown(cancel_futures=True)
-            runs = self.out / "animations" / ".runs"
-            if runs.exists():
-                for f in runs.iterdir():
-                    f.unlink()
-                runs.rmdir()
+        """The report's Animations section (empty when there are none); call after :meth:`wait`."""
+        items = [
+            f'<li><a href="{html.escape(gif.relative_to(self.out).as_posix())}">{html.escape(name)}</a>, '
+            f"{t0:g} to {t1:g} s: {html.escape(caption)}</li>"
+            for name, t0, t1, caption, gif in self.items
+        ]
         if not items:
             return ""
         return (

@@ -7,11 +7,11 @@ from __future__ import annotations
 import json
 import math
 import os
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
 
+from slung._threads import thread_map
 from slung.scenarios.schema import Scenario
 from slung.sweep.spec import SweepSpec, scenario_of
 
@@ -105,8 +105,7 @@ def run_chunk(
         records = [run_one(spec, base, i, trace_t) for i in indices]
     else:
         warm(scenario_of(spec, indices[0], base))
-        with ThreadPoolExecutor(threads) as pool:
-            records = list(pool.map(lambda i: run_one(spec, base, i, trace_t), indices))
+        records = thread_map(lambda i: run_one(spec, base, i, trace_t), indices, threads)
     return assemble(spec, indices, records, trace_t)
 
 
