@@ -226,3 +226,25 @@ def test_a_two_dimensional_grid_gets_a_success_rate_map(tmp_path):
     assert ds["ok"].values.tolist() == [True, False, True, False]
     paths = save_sweep_figures(ds, tmp_path / "f", ["rms_error"], list(grid), [])
     assert {p.name for p in paths} == {"box_rms_error.png", "success_rate.png"}
+
+
+def test_an_unreachable_scheduler_leaves_no_store_and_the_retry_runs(tmp_path, monkeypatch):
+    import socket
+
+    from slung.sweep import runner
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", "1s")
+    with socket.socket() as s:  # a port with nothing listening
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    spec = load_sweep_spec(SMALL)
+    with pytest.raises(ScenarioError, match="cannot reach the Dask scheduler"):
+        run_sweep(spec, tmp_path / "sw", scheduler=f"tcp://127.0.0.1:{port}")
+    assert not (tmp_path / "sw").exists()
+    # a store whose sweep stopped before its first chunk (an older slung, a kill) is reused
+    (tmp_path / "sw" / "chunks").mkdir(parents=True)
+    (tmp_path / "sw" / "sweep.json").write_text('{"name": "other", "digest": "x"}')
+    ds = run_sweep(spec, tmp_path / "sw", threads=1)
+    assert ds.sizes["run"] == spec.n_runs
+    with pytest.raises(ScenarioError, match="already holds sweep"):  # one with results is not
+        run_sweep(spec, tmp_path / "sw", threads=1)

@@ -26,6 +26,9 @@ from slung.sweep.store import chunk_dataset, done_chunks, load_sweep, open_store
 
 __all__ = ["run_sweep"]
 
+CONNECT_TIMEOUT = "20s"
+"""How long to try to reach a Dask scheduler before giving up with one line."""
+
 Progress = Callable[[int, int, int], None]
 """Called with (runs done, runs failed, runs in all) after each chunk."""
 
@@ -50,26 +53,32 @@ def run_sweep(
     base = spec.base_data()
     size = chunk_size(spec, *spec.longest(base))
     parts = chunks(spec.n_runs, size)
-    open_store(out, spec, len(parts), size, resume)
-    todo = [k for k in range(len(parts)) if k not in done_chunks(out)]
-    done = sum(len(parts[k]) for k in range(len(parts)) if k not in todo)
+    state = {"todo": [], "done": 0}
+
+    def start() -> list[int]:
+        """Create (or check) the store, once the runs can start: the chunks still to run."""
+        open_store(out, spec, len(parts), size, resume)
+        todo = [k for k in range(len(parts)) if k not in done_chunks(out)]
+        state["done"] = sum(len(parts[k]) for k in range(len(parts)) if k not in todo)
+        if progress is not None:
+            progress(state["done"], 0, spec.n_runs)
+        return todo
+
     failed = 0
 
     def store(k: int, chunk: dict) -> None:
-        nonlocal done, failed
+        nonlocal failed
         ds = chunk_dataset(chunk, spec)
         write_chunk(out, k, ds)
-        done += ds.sizes["run"]
+        state["done"] += ds.sizes["run"]
         failed += int((~ds["ok"]).sum())
         if progress is not None:
-            progress(done, failed, spec.n_runs)
+            progress(state["done"], failed, spec.n_runs)
 
-    if progress is not None:
-        progress(done, failed, spec.n_runs)
     if scheduler is not None or workers is not None:
-        _on_dask(spec, base, parts, todo, store, scheduler, workers)
+        _on_dask(spec, base, parts, start, store, scheduler, workers)
     else:
-        _in_process(spec, base, parts, todo, store, threads or os.cpu_count() or 1)
+        _in_process(spec, base, parts, start(), store, threads or os.cpu_count() or 1)
     return load_sweep(out)
 
 
@@ -96,7 +105,8 @@ def _in_process(spec, base, parts, todo, store, threads) -> None:
             raise
 
 
-def _on_dask(spec, base, parts, todo, store, scheduler, workers) -> None:
+def _on_dask(spec, base, parts, start, store, scheduler, workers) -> None:
+    """The chunks on a Dask cluster; the store is made only once the scheduler answers."""
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -110,10 +120,11 @@ def _on_dask(spec, base, parts, todo, store, scheduler, workers) -> None:
                                dashboard_address=None)  # fmt: skip
     try:
         try:
-            client = Client(scheduler if scheduler is not None else cluster, timeout="20s")
+            client = Client(scheduler if scheduler is not None else cluster, timeout=CONNECT_TIMEOUT)
         except OSError as exc:
             raise ScenarioError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
         with client:
+            todo = start()
             data = spec.model_dump(mode="json")
             futures = {client.submit(run_chunk_task, data, base, list(parts[k]), pure=False): k for k in todo}
             for fut in as_completed(futures):

@@ -30,11 +30,12 @@ def _status_name(code: int) -> str:
 
 
 def open_store(out: Path, spec: SweepSpec, n_chunks: int, chunk: int, resume: bool) -> None:
-    """Create the store (or check, on resume, that it holds this very sweep)."""
+    """Create the store (or check, on resume, that it holds this very sweep). A store that
+    holds no finished chunk yet (a sweep stopped before its first) is taken over afresh."""
     meta = {"name": spec.name, "digest": spec.digest(), "n_runs": spec.n_runs, "chunk": chunk,
             "n_chunks": n_chunks, "spec": spec.model_dump(mode="json")}  # fmt: skip
     path = out / "sweep.json"
-    if path.exists():
+    if path.exists() and done_chunks(out):  # a store with no finished chunk is simply reused
         old = json.loads(path.read_text())
         if not resume:
             raise ScenarioError(
