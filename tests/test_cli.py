@@ -210,3 +210,32 @@ def test_reproduce_interrupted_leaves_the_old_report_and_no_process(tmp_path):
     assert [p.name for p in out.iterdir()] == ["report.html"]
     assert (out / "report.html").read_text() == "the old report"
     assert spawned() - before == set()
+
+
+def test_a_mistyped_scenario_name_gets_a_suggestion_not_a_list():
+    res = runner.invoke(app, ["run", "square-flc-lod"])
+    assert res.exit_code == 2
+    assert "did you mean 'square-flc-load'" in res.output and "eight-flc" not in res.output
+
+
+def test_a_mistyped_sweep_base_names_the_file(tmp_path):
+    f = tmp_path / "study.toml"
+    f.write_text('base = "square-flc-lod"\nruns = 2\n[vary.random]\n"params.m_L" = {uniform = [0.5, 1.5]}\n')
+    res = runner.invoke(app, ["sweep", str(f), "--out", str(tmp_path / "sw")])
+    assert res.exit_code == 2
+    assert f"{f}: base = 'square-flc-lod'" in res.output and "did you mean 'square-flc-load'" in res.output
+    res = runner.invoke(app, ["sweep", "antiswing-robustnes"])
+    assert res.exit_code == 2 and "did you mean 'antiswing-robustness'" in res.output
+
+
+def test_the_scenario_listing_keeps_one_column_for_long_names():
+    out = runner.invoke(app, ["scenarios"]).output
+    lines = [ln for ln in out.splitlines() if not ln.startswith("bundled")]
+    starts = {len(ln) - len(ln.split("  ", 1)[1].lstrip()) for ln in lines}
+    assert len(starts) == 1  # every description starts in the same column
+    assert "bundled" in runner.invoke(app, ["sweep", "--help"]).output
+
+
+def test_the_default_output_folders_are_ignored_by_git():
+    ignored = (Path(__file__).parents[1] / ".gitignore").read_text().split()
+    assert {"runs/", "sweeps/", "report/"} <= set(ignored)

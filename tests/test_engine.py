@@ -172,7 +172,7 @@ def test_bad_scenarios_raise_one_line(change, needle):
 
 
 def test_unknown_scenario_name():
-    with pytest.raises(ScenarioError, match=r"unknown scenario 'nope'; bundled: .*hover"):
+    with pytest.raises(ScenarioError, match=r"unknown scenario 'nope'; `slung scenarios` lists them"):
         slung.simulate("nope")
 
 

@@ -188,12 +188,21 @@ def test_bad_reset_options_are_refused_in_one_line(options, match):
     [({"task": "land"}, "task"), ({"control_rate": 30.0}, "whole number of plant steps"),
      ({"goal_distance": (1.0, 40.0)}, "inside the arena"),
      ({"task": "waypoint", "randomize": {"cable_length": (1.0, 4.5)}}, "leaves the load on the ground"),
-     ({"randomize": {"load_mass": (2.0, 1.0)}}, "low <= high")],
+     ({"randomize": {"load_mass": (2.0, 1.0)}}, "low <= high"),
+     ({"control_rate": "50"}, "control_rate: Input should be a valid number"),
+     ({"randomize": {"wind_speed": "3"}}, "randomize.wind_speed")],
 )  # fmt: skip
 def test_bad_configurations_are_refused_in_one_line(kwargs, match):
     with pytest.raises(ValueError, match=match) as exc:
         gym.make("slung/SlungLoad-v0", **kwargs)
     assert "\n" not in str(exc.value)
+
+
+def test_a_number_in_randomize_fixes_the_value():
+    env = gym.make("slung/SlungLoad-v0", randomize={"load_mass": 1.2, "cable_length": 1.5})
+    draws = env.unwrapped.config.randomize
+    assert draws.load_mass == (1.2, 1.2) and draws.cable_length == (1.5, 1.5)
+    assert env.unwrapped.config.randomize.wind_speed is None
 
 
 def test_a_non_finite_or_misshapen_action_is_refused():

@@ -128,3 +128,21 @@ def test_the_flc_as_a_compiled_controller_equals_the_built_in():
 def test_compiled_controller_needs_a_compiled_step():
     with pytest.raises(TypeError, match=r"numba\.njit"):
         CompiledController(lambda c, s, t, x, r, cmd, aux: None, np.zeros(1))
+
+
+@pytest.mark.parametrize(
+    ("returned", "match"),
+    [((None, [1.0, 2.0, 3.0]), r"cmd has shape \(3,\), not \(4,\)"), ([1.0, 2.0, 3.0, 4.0], "returned list"),
+     ((None, ["a", 0, 0, 0]), "cmd is not numbers")],
+)  # fmt: skip
+def test_a_python_controller_breaking_the_contract_gets_one_line(returned, match):
+    class Wrong:
+        def init(self, params):
+            return np.zeros(0)
+
+        def step(self, state, t, x, ref):
+            return returned
+
+    with pytest.raises(ValueError, match=match) as exc:
+        slung.simulate("hover", controller=Wrong())
+    assert "\n" not in str(exc.value) and "(state, cmd)" in str(exc.value)

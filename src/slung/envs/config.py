@@ -7,9 +7,9 @@ the flat arrays of ``slung.envs.kernel``. Units are SI, angles in radians.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
 from slung.control.flc import FLCGains
 
@@ -24,7 +24,9 @@ ACTIONS = ("residual", "rates", "thrusts")
 offset [rad];
 rates: collective thrust and body rates through an inner rate loop; thrusts: the four rotors."""
 
-Range = tuple[float, float]
+Real = Annotated[float, Strict()]
+"""A number (an int or a float; a string such as "50" is refused, not read)."""
+Range = tuple[Real, Real]
 
 
 class Randomization(BaseModel):
@@ -41,10 +43,16 @@ class Randomization(BaseModel):
     wind_speed: Range | None = Field(
         None, description="steady horizontal wind speed [m/s], from a uniformly drawn direction"
     )
-    rotor_failure: float = Field(
+    rotor_failure: Real = Field(
         0.0, ge=0.0, le=1.0, description="probability that one rotor (drawn uniformly) fails"
     )
     failure_time: Range = Field((1.0, 5.0), description="when the rotor fails [s after reset]")
+
+    @field_validator("load_mass", "cable_length", "wind_speed", "failure_time", mode="before")
+    @classmethod
+    def _number_fixes_it(cls, v: object) -> object:
+        """A number fixes the value: the range (v, v)."""
+        return (v, v) if isinstance(v, int | float) and not isinstance(v, bool) else v
 
     @model_validator(mode="after")
     def _ranges(self) -> Randomization:
@@ -67,13 +75,13 @@ class EnvConfig(BaseModel):
 
     task: Literal["hover", "waypoint"] = Field("hover", description="what the agent is asked to do")
     action: Literal["residual", "rates", "thrusts"] = Field("residual", description="the action mode")
-    control_rate: float = Field(50.0, gt=0, description="agent decisions per second [Hz]")
-    dt: float = Field(1e-3, gt=0, le=0.01, description="plant RK4 step inside an action [s]")
-    episode_time: float | None = Field(
+    control_rate: Real = Field(50.0, gt=0, description="agent decisions per second [Hz]")
+    dt: Real = Field(1e-3, gt=0, le=0.01, description="plant RK4 step inside an action [s]")
+    episode_time: Real | None = Field(
         None, gt=0, description="truncation time [s]; default 10 s hover, 15 s waypoint"
     )
-    altitude: float = Field(5.0, gt=0, description="start (and hover goal) altitude of the CG [m]")
-    perturbation: tuple[float, float, float] = Field(
+    altitude: Real = Field(5.0, gt=0, description="start (and hover goal) altitude of the CG [m]")
+    perturbation: tuple[Real, Real, Real] = Field(
         (0.5, 0.5, 0.25),
         description=(
             "hover start: largest offset [m] and velocity [m/s] per axis, largest load angle "
@@ -81,28 +89,28 @@ class EnvConfig(BaseModel):
         ),
     )
     goal_distance: Range = Field((2.0, 6.0), description="waypoint: horizontal distance to the goal [m]")
-    goal_climb: float = Field(1.0, ge=0, description="waypoint: largest change of altitude [m]")
-    arena: float = Field(30.0, gt=0, description="an episode ends when the CG is this far from the goal [m]")
+    goal_climb: Real = Field(1.0, ge=0, description="waypoint: largest change of altitude [m]")
+    arena: Real = Field(30.0, gt=0, description="an episode ends when the CG is this far from the goal [m]")
     randomize: Randomization = Field(default_factory=Randomization)
     flc_gains: FLCGains = Field(default_factory=FLCGains, description="the FLC under the residual")
-    residual_max: tuple[float, float] = Field(
+    residual_max: tuple[Real, Real] = Field(
         (3.0, 0.5),
         description="residual action scale: acceleration [m/s^2] per axis, yaw reference offset [rad]",
     )
-    rate_max: tuple[float, float] = Field(
+    rate_max: tuple[Real, Real] = Field(
         (3.0, 1.5), description="rates action scale: roll/pitch rate, yaw rate [rad/s]"
     )
-    rate_gain: float = Field(20.0, gt=0, description="inner rate loop bandwidth [rad/s]")
-    reward_weights: tuple[float, float, float, float] = Field(
+    rate_gain: Real = Field(20.0, gt=0, description="inner rate loop bandwidth [rad/s]")
+    reward_weights: tuple[Real, Real, Real, Real] = Field(
         (1.0, 5.0, 0.5, 0.05),
         description=(
             "cost c = w0 |e| [m] + w1 |theta_L| [rad] + w2 |dtheta_L| [rad/s] + w3 |a|^2; "
             "reward exp(-c) per action"
         ),
     )
-    terminal_penalty: float = Field(10.0, ge=0, description="subtracted from the reward on termination")
-    att_max: float = Field(math.radians(80.0), gt=0, lt=math.pi / 2, description="roll/pitch limit [rad]")
-    cable_max: float = Field(math.radians(85.0), gt=0, lt=math.pi / 2, description="load angle limit [rad]")
+    terminal_penalty: Real = Field(10.0, ge=0, description="subtracted from the reward on termination")
+    att_max: Real = Field(math.radians(80.0), gt=0, lt=math.pi / 2, description="roll/pitch limit [rad]")
+    cable_max: Real = Field(math.radians(85.0), gt=0, lt=math.pi / 2, description="load angle limit [rad]")
 
     @model_validator(mode="after")
     def _consistent(self) -> EnvConfig:

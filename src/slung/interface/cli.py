@@ -212,7 +212,12 @@ def _fail_interrupted(what: str) -> None:
 
 @app.command()
 def sweep(
-    file: Annotated[Path, typer.Argument(help="a sweep file (TOML, docs/sweeps.md)")],
+    file: Annotated[
+        Path,
+        typer.Argument(
+            help="a sweep file (TOML, docs/sweeps.md) or a bundled sweep's name (`slung scenarios` lists)"
+        ),
+    ],
     out: Annotated[Path, typer.Option("--out", "-o", help="the sweep's store")] = Path("sweeps/latest"),
     resume: Annotated[bool, typer.Option(help="continue the sweep already in --out")] = False,
     threads: Annotated[int | None, typer.Option(min=1, help="in-process threads (default: cores)")] = None,
@@ -341,8 +346,10 @@ def scenarios() -> None:
     from slung.scenarios.schema import describe_bundled
     from slung.sweep.spec import bundled_sweeps
 
-    for name, desc in describe_bundled():
-        typer.echo(f"{name:<18} {desc}")
+    listing = describe_bundled()
+    width = max(len(name) for name, _ in listing)
+    for name, desc in listing:
+        typer.echo(f"{name:<{width}}  {desc}")
     typer.echo("bundled sweeps (slung sweep NAME): " + ", ".join(bundled_sweeps()))
 
 

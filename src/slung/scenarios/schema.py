@@ -23,7 +23,7 @@ from slung.params import Params, ParamsError, format_validation_error
 from slung.trajectory import Reference, eight, hold, route, square
 from slung.wind import WindSpec
 
-__all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "load"]
+__all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "did_you_mean", "load"]
 
 _STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 Vec3 = tuple[float, float, float]
@@ -356,7 +356,15 @@ def load(name_or_path: str | Path) -> Scenario:
         if not path.exists():
             raise ScenarioError(f"no scenario file {path}")
         return Scenario.from_toml(path)
-    raise ScenarioError(f"unknown scenario {s!r}; bundled: {', '.join(bundled())}")
+    raise ScenarioError(f"unknown scenario {s!r}{did_you_mean(s, bundled())}; `slung scenarios` lists them")
+
+
+def did_you_mean(name: str, known: list[str]) -> str:
+    """``" (did you mean 'x'?)"`` for the closest of ``known`` names, or ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(name, known, n=2, cutoff=0.6)
+    return " (did you mean " + " or ".join(repr(c) for c in close) + "?)" if close else ""
 
 
 def describe_bundled() -> list[tuple[str, str]]:

@@ -283,12 +283,28 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         if m.shaper[A_SHAPER] != 0.0:
             shape_input(m.shaper, m.ref_table, t, ref_now, np.empty(12), st.cor)
         shape_reference(m.shaper, st.shaper_state, st.x, ref_now, st.cor)
-        cstate, new_cmd = ctrl.step(cstate, t, st.x.copy(), ref_now.copy())
-        st.cmd[:] = np.asarray(new_cmd, dtype=float)
+        cstate, cmd = _checked(ctrl.step(cstate, t, st.x.copy(), ref_now.copy()), t)
+        st.cmd[:] = cmd
         run_loop(m, tm, st, s, logs, k, tm.n_steps)
         if progress is not None:
             progress(min(es[ES_K] * tm.dt, duration) / duration)
     return prep
+
+
+def _checked(out: object, t: float) -> tuple[object, np.ndarray]:
+    """A Python controller's ``(state, cmd)``, or a one-line error saying what is wrong."""
+    contract = (
+        "a Python controller's step must return (state, cmd) with cmd = (u [N], tau_p, tau_q, tau_r [N m])"
+    )
+    if not isinstance(out, tuple | list) or len(out) != 2:
+        raise ValueError(f"{contract}; at t = {t:g} s it returned {type(out).__name__}")
+    try:
+        cmd = np.asarray(out[1], dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{contract}; at t = {t:g} s cmd is not numbers: {out[1]!r}") from None
+    if cmd.shape != (4,):
+        raise ValueError(f"{contract}; at t = {t:g} s cmd has shape {cmd.shape}, not (4,)")
+    return out[0], cmd
 
 
 _USER_LOOPS: weakref.WeakKeyDictionary[CompiledController, Callable[..., None]] = weakref.WeakKeyDictionary()

@@ -20,7 +20,15 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from slung.params import format_validation_error
-from slung.scenarios.schema import Scenario, ScenarioError, bundled, load, read_bundled, read_toml
+from slung.scenarios.schema import (
+    Scenario,
+    ScenarioError,
+    bundled,
+    did_you_mean,
+    load,
+    read_bundled,
+    read_toml,
+)
 
 __all__ = ["Distribution", "SweepSpec", "bundled_sweeps", "load_sweep_spec", "scenario_of", "validate_runs"]
 
@@ -184,6 +192,10 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
     validated too (a bad key or value names itself before anything runs)."""
     if str(path) in bundled_sweeps():
         return _validated(read_bundled(str(path), "sweeps"), f"bundled sweep {path}")
+    if not Path(path).exists() and Path(path).suffix != ".toml":
+        names = bundled_sweeps()
+        raise ScenarioError(f"no sweep file {path} and no bundled sweep of that name"
+                            f"{did_you_mean(str(path), names)} (bundled: {', '.join(names)})")  # fmt: skip
     path = Path(path)
     data = read_toml(path, "sweep")
     data.setdefault("name", path.stem)
@@ -196,7 +208,10 @@ def _validated(data: dict[str, Any], source: str) -> SweepSpec:
         spec = SweepSpec.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(f"{source}: " + format_validation_error(exc)) from None
-    validate_runs(spec)
+    try:
+        validate_runs(spec)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
     return spec
 
 
@@ -204,7 +219,10 @@ def validate_runs(spec: SweepSpec) -> None:
     """Validate every run's scenario and initial state (about 1 ms each)."""
     from slung.simulation.run import check_initial, initial_state
 
-    base = spec.base_data()
+    try:
+        base = spec.base_data()
+    except ScenarioError as exc:
+        raise ScenarioError(f"base = {spec.base!r}: {exc}") from None
     for i in range(spec.n_runs):
         sc = scenario_of(spec, i, base)
         try:
