@@ -25,7 +25,9 @@ def test_run_hover_writes_result(tmp_path):
     assert r.status is slung.SimStatus.COMPLETED
     assert r.time[-1] == 20.0
     metrics = json.loads((tmp_path / "metrics.json").read_text())
-    assert metrics["status"] == "COMPLETED" and metrics["rms_error"] == r.metrics()["rms_error"]
+    assert metrics["status"] == "COMPLETED" and metrics["metrics"]["rms_error"] == r.metrics()["rms_error"]
+    assert metrics["units"]["rms_error"] == "m" and metrics["units"]["swing_rms"] == "rad"
+    assert set(metrics["units"]) == set(metrics["metrics"]) and all(metrics["units"].values())
     assert (tmp_path / "position.png").exists()
 
 
@@ -48,6 +50,8 @@ def test_reproduce_writes_report(tmp_path):
     html = (tmp_path / "report.html").read_text()
     assert "Departures from the thesis" in html and "data:image/png;base64" in html
     summary = json.loads((tmp_path / "metrics.json").read_text())
+    assert summary["units"]["excess_swing_rms"] == "rad" and all(summary["units"].values())
+    summary = summary["scenarios"]
     assert set(summary) == set(bundled())  # every bundled scenario, the thesis's with figures
     # every figure the scenarios claim for the thesis is in the report, captioned with its numbers
     numbers = set()

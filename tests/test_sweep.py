@@ -248,3 +248,37 @@ def test_an_unreachable_scheduler_leaves_no_store_and_the_retry_runs(tmp_path, m
     assert ds.sizes["run"] == spec.n_runs
     with pytest.raises(ScenarioError, match="already holds sweep"):  # one with results is not
         run_sweep(spec, tmp_path / "sw", threads=1)
+
+
+def test_every_metric_and_trace_of_the_dataset_carries_its_unit(reference):
+    ds = reference
+    metrics = [v for v in ds.data_vars if v not in ("status", "ok", "message") and not v.startswith("trace_")]
+    assert metrics and all(ds[v].attrs["units"] for v in metrics)
+    assert ds["swing_rms"].attrs["units"] == "rad" and ds["rms_error"].attrs["units"] == "m"
+    traces = [v for v in ds.data_vars if v.startswith("trace_")]
+    assert traces and all(ds[v].attrs["units"] in ("m", "rad") for v in traces)
+
+
+def test_grid_settings_read_as_short_labels():
+    from slung.sweep.spec import setting_label
+
+    assert setting_label('{"enabled": true, "method": "zvd"}') == "zvd"
+    assert setting_label('{"enabled": false}') == "off"
+    assert setting_label('{"enabled": true, "method": "tdf", "preset": "thesis"}') == "tdf, preset=thesis"
+    assert setting_label(True) == "True" and setting_label(0.5) == "0.5"
+
+
+def test_the_robustness_table_names_each_setting_by_its_label():
+    import numpy as np
+    import xarray as xr
+
+    from slung.interface.robustness import robustness_tables
+
+    grid = ['{"enabled": false}', '{"enabled": true, "method": "zvd"}']
+    ds = xr.Dataset(
+        {"ok": ("run", np.ones(4, bool)), "swing_rms": ("run", np.array([0.02, 0.03, 0.01, 0.01]))},
+        coords={"antiswing": ("run", np.array([grid[0], grid[0], grid[1], grid[1]], dtype=object))},
+    )
+    md, _ = robustness_tables(ds, "antiswing", 2, ["swing_rms"])
+    rows = [r.split(" | ")[0].strip("| ") for r in md.splitlines()[2:]]
+    assert rows == ["off", "zvd"] and "{" not in md

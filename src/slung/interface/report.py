@@ -26,10 +26,18 @@ from slung.interface.plots import (
 from slung.interface.report_animations import Animations
 from slung.interface.robustness import ROBUSTNESS_SWEEPS, robustness_tables, run_robustness
 from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
-from slung.simulation.metrics import format_metrics
+from slung.simulation.metrics import UNITS, format_metrics
 from slung.simulation.result import Result
 
-__all__ = ["DEPARTURES", "SUMMARY_COLUMNS", "reproduce", "results_markdown", "thesis_scenarios", "write_run"]
+__all__ = [
+    "DEPARTURES",
+    "SUMMARY_COLUMNS",
+    "reproduce",
+    "results_markdown",
+    "run_metrics",
+    "thesis_scenarios",
+    "write_run",
+]
 
 DEPARTURES = (
     "Body-rate rotational drag -k_r·w throughout; the thesis mixes it with Euler-rate drag (U2).",
@@ -83,12 +91,18 @@ def thesis_scenarios() -> list[str]:
     return [sc.name for sc in sorted((sc for sc in scenarios if sc.report.thesis), key=_figure_key)]
 
 
+def run_metrics(result: Result) -> dict:
+    """A run's metrics.json: status, its sentence, the metrics (SI: angles in rad) and their units."""
+    metrics = result.metrics()
+    return {"status": result.status.name, "message": result.message, "metrics": metrics,
+            "units": {k: UNITS.get(k, "") for k in metrics}}  # fmt: skip
+
+
 def write_run(result: Result, out: Path) -> list[Path]:
     """result.nc, metrics.json and the figures of one run into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     result.save(out / "result.nc")
-    metrics = {"status": result.status.name, **result.metrics()}
-    _write(out / "metrics.json", json.dumps(metrics, indent=2))
+    _write(out / "metrics.json", json.dumps(run_metrics(result), indent=2))
     return save_figures(result, out)
 
 
@@ -334,7 +348,8 @@ def _write_all(
     compare_sections = [section(n) for n in compared]
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
-    (out / "metrics.json").write_text(json.dumps(summary, indent=2))
+    units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
+    _write(out / "metrics.json", json.dumps({"units": units, "scenarios": summary}, indent=2))
     _write(out / "results.md", results_markdown(summary, names, others, "\n".join(rob_md), nn_md))
 
     def table(rows: list[str]) -> str:

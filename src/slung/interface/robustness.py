@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from slung.simulation.metrics import UNITS
+from slung.sweep.spec import setting_label
 
 __all__ = ["PAIRED", "ROBUSTNESS_SWEEPS", "robustness_tables", "run_robustness"]
 
@@ -55,7 +56,7 @@ def robustness_tables(ds: xr.Dataset, key: str, runs: int, metrics: list[str]) -
     first = {m: ds[m].values[:runs] for m in metrics}
     for g, val in enumerate(values):
         sl = slice(g * runs, (g + 1) * runs)
-        row = [str(val), f"{int(ds['ok'].values[sl].sum())}/{runs}"]
+        row = [setting_label(val), f"{int(ds['ok'].values[sl].sum())}/{runs}"]
         row += [_fmt(m, float(np.nanmedian(ds[m].values[sl]))) for m in metrics]
         for m in metrics[:PAIRED]:
             r = ds[m].values[sl] / first[m]

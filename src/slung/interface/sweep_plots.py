@@ -13,6 +13,7 @@ import xarray as xr
 
 from slung.interface.plots import _figure, _save
 from slung.simulation.metrics import UNITS
+from slung.sweep.spec import setting_label
 
 __all__ = ["save_sweep_figures"]
 
@@ -35,7 +36,8 @@ def _grid_labels(ds: xr.Dataset, grid: list[str]) -> np.ndarray:
     cols = [ds[k].values for k in grid]
     short = [".".join(k.split(".")[-2:]) for k in grid]
     rows = [
-        ", ".join(f"{k}={c[i]}" for k, c in zip(short, cols, strict=True)) for i in range(ds.sizes["run"])
+        ", ".join(f"{k}={setting_label(c[i])}" for k, c in zip(short, cols, strict=True))
+        for i in range(ds.sizes["run"])
     ]
     return np.array(rows, dtype=object)
 
@@ -98,8 +100,8 @@ def _success_map(ds: xr.Dataset, grid: list[str]) -> Any:
                 rate[j, i] = ok[sel].mean()
     fig, (ax,) = _figure(1, height=3.8)
     im = ax.imshow(rate, origin="lower", vmin=0.0, vmax=1.0, cmap="RdYlGn", aspect="auto")
-    ax.set_xticks(range(len(va)), [str(x) for x in va])
-    ax.set_yticks(range(len(vb)), [str(y) for y in vb])
+    ax.set_xticks(range(len(va)), [setting_label(x) for x in va])
+    ax.set_yticks(range(len(vb)), [setting_label(y) for y in vb])
     for i in range(len(va)):
         for j in range(len(vb)):
             if np.isfinite(rate[j, i]):

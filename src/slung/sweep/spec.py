@@ -30,7 +30,15 @@ from slung.scenarios.schema import (
     read_toml,
 )
 
-__all__ = ["Distribution", "SweepSpec", "bundled_sweeps", "load_sweep_spec", "scenario_of", "validate_runs"]
+__all__ = [
+    "Distribution",
+    "SweepSpec",
+    "bundled_sweeps",
+    "load_sweep_spec",
+    "scenario_of",
+    "setting_label",
+    "validate_runs",
+]
 
 _STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
@@ -185,6 +193,28 @@ def scenario_of(spec: SweepSpec, i: int, base: dict[str, Any] | None = None) -> 
 def bundled_sweeps() -> list[str]:
     """Names of the sweeps shipped with the package (``scenarios/sweeps/*.toml``)."""
     return bundled("sweeps")
+
+
+def setting_label(value: object) -> str:
+    """A short label of a grid value (a coordinate of the sweep's dataset) for tables and
+    figures: a table ``{"enabled": true, "method": "zvd"}`` (stored as its JSON text) reads
+    ``zvd``, ``{"enabled": false}`` reads ``off``, other keys ``key=value``."""
+    if isinstance(value, str) and value[:1] in "{[":
+        try:
+            value = json.loads(value)
+        except json.JSONDecodeError:
+            return value
+    if isinstance(value, dict):
+        if value.get("enabled") is False:
+            return "off"
+        rest = {k: v for k, v in value.items() if k != "enabled"}
+        method = rest.pop("method", None)
+        parts = [str(method)] if method is not None else []
+        parts += [f"{k}={setting_label(v)}" for k, v in rest.items()]
+        return ", ".join(parts) or "on"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(setting_label(v) for v in value) + "]"
+    return str(value)
 
 
 def load_sweep_spec(path: str | Path) -> SweepSpec:

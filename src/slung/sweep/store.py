@@ -18,6 +18,8 @@ import numpy as np
 import xarray as xr
 
 from slung.scenarios.schema import ScenarioError
+from slung.simulation.metrics import UNITS
+from slung.simulation.result import UNITS as RESULT_UNITS
 from slung.status import SimStatus
 from slung.sweep.execute import ERROR
 from slung.sweep.spec import SweepSpec
@@ -72,7 +74,7 @@ def chunk_dataset(chunk: dict[str, Any], spec: SweepSpec) -> xr.Dataset:
         "message": ("run", np.array(chunk["message"], dtype=object)),
     }
     for name, values in chunk["metrics"].items():
-        data[name] = ("run", values)
+        data[name] = ("run", values, {"units": UNITS.get(name, "")})
     coords: dict[str, Any] = {"run": ("run", run)}
     for key, values in chunk["overrides"].items():
         arr = np.array(values)
@@ -80,7 +82,7 @@ def chunk_dataset(chunk: dict[str, Any], spec: SweepSpec) -> xr.Dataset:
     if chunk["traces"]:
         coords["trace_time"] = ("trace_time", chunk["trace_time"], {"units": "s"})
         for v, arr in chunk["traces"].items():
-            data[f"trace_{v}"] = (("run", "trace_time"), arr)
+            data[f"trace_{v}"] = (("run", "trace_time"), arr, {"units": RESULT_UNITS.get(v, "")})
     return xr.Dataset(data, coords=coords, attrs={"sweep": spec.name, "base": spec.base})
 
 
@@ -107,7 +109,7 @@ def load_sweep(out: str | Path) -> xr.Dataset:
     names = set().union(*(p.data_vars for p in parts))
     for p in parts:  # a metric some runs lack (e.g. swing without a load): NaN there
         for n in names - set(p.data_vars):
-            p[n] = ("run", np.full(p.sizes["run"], np.nan))
+            p[n] = ("run", np.full(p.sizes["run"], np.nan), {"units": UNITS.get(n, "")})
     meta = json.loads((out / "sweep.json").read_text())
     ds = xr.concat(parts, dim="run", data_vars="all", coords="different", compat="equals")
     ds = ds.sortby("run")
