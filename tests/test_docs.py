@@ -147,3 +147,28 @@ def test_a_wrong_option_in_a_documented_command_fails_the_parse():
         _parse(["run", "hover", "--nope"])
     with pytest.raises(Exception, match="nope"):
         _parse(["tune", "nope"])
+
+
+def test_the_field_reference_of_docs_scenarios_is_the_schemas():
+    from slung.scenarios.template import REFERENCE_BEGIN, REFERENCE_END, reference_tables
+
+    text = (ROOT / "docs" / "scenarios.md").read_text()
+    generated = text.split(REFERENCE_BEGIN + "\n")[1].split(REFERENCE_END)[0]
+    assert generated == reference_tables(), "docs/scenarios.md's field reference is stale: regenerate it"
+    for field in ("thrust_max", "leg_duration", "land_altitude", "track_time"):
+        assert f"| `{field}` |" in generated
+
+
+def test_slung_show_prints_a_template_that_reads_back_as_the_same_scenario(tmp_path):
+    from slung.scenarios.schema import Scenario, bundled, load
+
+    for name in bundled():
+        res = CliRunner().invoke(app, ["show", name])
+        assert res.exit_code == 0, res.output
+        assert Scenario.from_dict(tomllib.loads(res.output)) == load(name), name
+    text = CliRunner().invoke(app, ["show", "square-flc"]).output
+    assert "thrust_max = 15.0  # maximum thrust of one rotor [N]" in text and "[controller.gains]" in text
+    res = CliRunner().invoke(app, ["show", "hover", "--out", str(tmp_path / "mine.toml")])
+    assert res.exit_code == 0 and load(tmp_path / "mine.toml").duration == load("hover").duration
+    res = CliRunner().invoke(app, ["show", "hovr"])
+    assert res.exit_code == 2 and "did you mean 'hover'" in res.output

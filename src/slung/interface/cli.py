@@ -304,40 +304,42 @@ def tune_antiswing_cmd(
                    f"tracking {m['rms_error']:.3f} m")  # fmt: skip
     typer.echo(result.toml())
     if out is not None:
+        from slung.scenarios.schema import Scenario
+        from slung.scenarios.template import scenario_toml
+
         data = sc.model_dump(mode="json")
         data["antiswing"] = tomllib.loads(result.toml())["antiswing"]
-        _write_toml(out, data)
+        try:
+            out.write_text(scenario_toml(Scenario.from_dict(data)))
+        except OSError as exc:
+            _fail(f"cannot write {out}: {exc}")
         typer.echo(f"wrote {out}")
 
 
-def _write_toml(path: Path, data: dict) -> None:
-    """A scenario as TOML (JSON values are valid TOML values for these tables)."""
-    import json
+@app.command()
+def show(
+    scenario: Annotated[str, typer.Argument(help="bundled scenario name or a scenario TOML file")],
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write it here instead of printing")] = None,
+) -> None:
+    """Print a scenario as a commented TOML file with every field (defaults included): a template
+    to copy and edit (docs/scenarios.md lists the fields)."""
+    from slung.params import ParamsError
+    from slung.scenarios.schema import load
+    from slung.scenarios.template import scenario_toml
 
-    lines = []
-    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
-    for key, value in data.items():
-        if not isinstance(value, dict) and value is not None:
-            lines.append(f"{key} = {json.dumps(value)}")
-    for name, table in tables.items():
-        lines.append(f"\n[{name}]")
-        for key, value in table.items():
-            if value is not None:
-                lines.append(f"{key} = {_toml_value(value)}")
-    path.write_text("\n".join(lines) + "\n")
-
-
-def _toml_value(value: object) -> str:
-    import json
-
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, dict):
-        inner = ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items() if v is not None)
-        return "{ " + inner + " }"
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return json.dumps(value)
+    try:
+        text = scenario_toml(load(scenario))
+    except ParamsError as exc:
+        _fail(str(exc))
+        return
+    if out is None:
+        typer.echo(text, nl=False)
+        return
+    try:
+        out.write_text(text)
+    except OSError as exc:
+        _fail(f"cannot write {out}: {exc}")
+    typer.echo(f"wrote {out}")
 
 
 @app.command()
