@@ -1,7 +1,7 @@
 """Validated physical parameters of the quadrotor and its slung load.
 
 Defaults are thesis Tables 3.1 (vehicle) and 3.2 (load) plus the assumed values of
-design/physics.md section D. Every field states its unit and its source. SI units throughout.
+assumed values (docs/physics.md, Parameters). Every field states its unit and its source. SI units throughout.
 """
 
 from __future__ import annotations

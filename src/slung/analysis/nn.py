@@ -127,7 +127,8 @@ def learning_target(result, scenario) -> np.ndarray:
 
 def learning_metrics(result, scenario, t_from: float = 10.0) -> dict[str, float]:
     """Per channel (``CHANNELS``), from ``t_from`` [s] on: the correlation of the learned output
-    with :func:`learning_target` (about their means), the RMS of the target and the RMS residual
+    with :func:`learning_target` (about their means), the RMS of the target, its standard
+    deviation (the part of it a correlation speaks of) and the RMS residual
     (target - output); the largest |W| and |V| over the run (and |W_o| with the outer network)."""
     target = learning_target(result, scenario)
     channels = CHANNELS + OUTER_CHANNELS if target.shape[1] > len(CHANNELS) else CHANNELS
@@ -139,6 +140,7 @@ def learning_metrics(result, scenario, t_from: float = 10.0) -> dict[str, float]
         sy, sf = np.std(y), np.std(f)
         m[f"corr_{c}"] = float(np.mean((y - y.mean()) * (f - f.mean())) / (sy * sf)) if sy * sf > 0 else 0.0
         m[f"target_rms_{c}"] = float(np.sqrt(np.mean(f**2)))
+        m[f"target_std_{c}"] = float(sf)
         m[f"residual_rms_{c}"] = float(np.sqrt(np.mean((f - y) ** 2)))
     m["W_max"] = float(np.max(result["W_norm"]))
     m["V_max"] = float(np.max(result["V_norm"]))

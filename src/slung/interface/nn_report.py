@@ -30,7 +30,10 @@ NN_INTRO = (
     "it is meant to cancel (slung.analysis.nn.learning_target: the exact inner-loop terms with the "
     "load's force and moment and the air-relative drag, less the hover feed-forward; for x, y the "
     "outer loop's model error), over the channels the case stresses; residual: RMS of the target "
-    "less the output, against the target's own RMS."
+    "less the output, against the target's own RMS and, in brackets, its standard deviation. A "
+    "correlation speaks only of the target's variation about its mean: where that is small "
+    "against the mean (mass x 2: the unmodelled weight, 19.6 N, nearly constant), the output "
+    "matches the level (the residual) while the correlation of the small wiggles can be negative."
 )
 
 
@@ -43,14 +46,16 @@ def _tables(rows: list[dict[str, Any]]) -> tuple[list[list[str]], list[list[str]
     by = {(r["case"], r["route"], r["method"]): r for r in rows}
     tracking = [["case", "route", *METHODS]]
     learning = [["case", "route", "stressed", "corr full", "corr output", "corr bias",
-                 "residual / target (full)", "largest norm of W, V, W_o (full)"]]  # fmt: skip
+                 "residual / target RMS (its std) (full)", "largest norm of W, V, W_o (full)"]]  # fmt: skip
     for case, (what, channels) in CASES.items():
         for route in ROUTES:
             tracking.append([what, route, *(_pos(by[case, route, m]) for m in METHODS)])
             full = by[case, route, "full"]
             corr = [stressed_correlation(by[case, route, m]) for m in ("full", "output", "bias")]
             res = ", ".join(
-                f"{full[f'residual_rms_{c}']:.3f} / {full[f'target_rms_{c}']:.3f}" for c in channels
+                f"{full[f'residual_rms_{c}']:.3f} / {full[f'target_rms_{c}']:.3f} "
+                f"({full[f'target_std_{c}']:.3f})"
+                for c in channels
             )
             norms = f"{full['W_max']:.2f}, {full['V_max']:.2f}, {full.get('W_outer_max', math.nan):.2f}"
             learning.append([what, route, ", ".join(channels), *(f"{c:+.2f}" for c in corr), res, norms])

@@ -53,16 +53,21 @@ def _figure(rows: int = 1, height: float = 3.2, **kw: Any) -> tuple[Figure, Any]
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(rows, 1, figsize=(7.5, height * rows), squeeze=False, sharex=True, **kw)
+    fig, axes = plt.subplots(rows, 1, figsize=(8.5, height * rows), squeeze=False, sharex=True, **kw)
     return fig, axes[:, 0]
 
 
+def _legend(ax: Any, **kw: Any) -> None:
+    """A small legend outside the axes, to their right, so that it never covers the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
+
+
 def _panel(ax: Any, ylabel: str, legend: bool = True) -> None:
-    """A time-series panel's label, grid and (upper-right, small) legend."""
+    """A time-series panel's label, grid and legend (outside, on the right)."""
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
     if legend:
-        ax.legend(loc="upper right", fontsize=8)
+        _legend(ax)
 
 
 def _title(fig: Figure, result: Result, what: str) -> None:
@@ -90,7 +95,7 @@ def tracking_3d(result: Result) -> Figure:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    ax.legend(loc="upper left")
+    _legend(ax)
     _title(fig, result, "3D tracking")
     return fig
 
@@ -104,7 +109,7 @@ def tracking_xy(result: Result) -> Figure:
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    ax.legend()
+    _legend(ax)
     _title(fig, result, "XY tracking")
     return fig
 
@@ -184,7 +189,7 @@ def rotor_thrusts(result: Result) -> Figure:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("thrust [N]")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8, ncol=5)
+    _legend(ax)
     _title(fig, result, "rotor thrusts")
     return fig
 
@@ -197,7 +202,7 @@ def yaw_rate(result: Result) -> Figure:
     axes[0].plot(t, result["r"], label="r (body)", color="C0")
     axes[0].plot(t, p.d * result["u"] / p.k_r, label="d u / k_r", **_REF)
     axes[0].set_ylabel("yaw rate [rad/s]")
-    axes[0].legend(loc="upper right", fontsize=8)
+    _legend(axes[0])
     axes[0].grid(alpha=0.3)
     for mode in ("ftc_mode", "relaxed_mode"):
         if mode in result.dataset:
@@ -281,7 +286,7 @@ def compare_xy(results: dict[str, Result]) -> Figure:
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _legend(ax)
     fig.suptitle(_compare_title("XY tracking", results), fontsize=11)
     fig.tight_layout()
     return fig
@@ -303,7 +308,7 @@ def compare_3d(results: dict[str, Result]) -> Figure:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    ax.legend(loc="upper left", fontsize=8)
+    _legend(ax)
     fig.suptitle(_compare_title("3D tracking", results), fontsize=11)
     fig.tight_layout()
     return fig

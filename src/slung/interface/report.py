@@ -175,6 +175,7 @@ SUMMARY_COLUMNS = (
     ("after_stop_residual", "after-stop residual [°]", "deg"),
     ("settle_time_0p5deg", "settle to 0.5° [s]", 1.0),
     ("time_at_thrust_limit", "at a thrust limit [s]", 1.0),
+    ("time_saturated", "saturated, in all [s]", 1.0),
 )
 """(metric, heading, scale) of the summary tables: the report's and docs/results.md."""
 
@@ -222,7 +223,8 @@ def results_markdown(
         "the largest swing from 3 s after each stop to the end of its hover (dwells ≥ 5 s), "
         "averaged over the stops; settle is the longest time after a stop until the swing stays "
         "below 0.5°; at a thrust limit is the time a working rotor sat at its upper, lower or "
-        "reverse limit.\n\n"
+        "reverse limit; saturated, in all is the total time the mixer could not deliver the "
+        "command (SATURATED needs one stretch over 2 s: shorter ones leave the status as it is).\n\n"
         "## The thesis scenarios\n\n" + table(thesis) + "\n## Beyond the thesis\n\n" + table(others)
         + (f"\n## Robustness\n\n{ROBUSTNESS_INTRO}\n\n{robustness}" if robustness else "")
         + (f"\n## The NN-FLC: what the network learns\n\n{nn}" if nn else "")
