@@ -30,6 +30,7 @@ FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
 
 RUN = (
     "slung scenarios",
+    "slung show square-flc-load --out my-scenario.toml",
     "slung run square-flc-load --out runs/sq",
     "slung run my-scenario.toml",
     "slung plot runs/sq/result.nc",
@@ -172,3 +173,19 @@ def test_slung_show_prints_a_template_that_reads_back_as_the_same_scenario(tmp_p
     assert res.exit_code == 0 and load(tmp_path / "mine.toml").duration == load("hover").duration
     res = CliRunner().invoke(app, ["show", "hovr"])
     assert res.exit_code == 2 and "did you mean 'hover'" in res.output
+
+
+def test_every_reference_in_the_docs_resolves_inside_the_repo():
+    """Users have the repo only: no notes, issues or files outside it are cited, and every file
+    a page names exists; each finding code used is explained in docs/physics.md."""
+    physics = (ROOT / "docs" / "physics.md").read_text()
+    for page in PAGES:
+        text = page.read_text()
+        for phrase in ("design notes", "issue ", "the issue's", "../shared"):
+            assert phrase not in text.lower(), (page.name, phrase)
+        for path in re.findall(r"\b((?:docs|benchmarks|examples|tests|src/slung)/[\w/.-]+\.(?:md|py|toml))", text):
+            assert (ROOT / path).exists(), (page.name, path)
+        for path in re.findall(r"`(slung/[\w/]+\.py)`", text):
+            assert (ROOT / "src" / path).exists(), (page.name, path)
+        for code in set(re.findall(r"\b([ULC][1-7]b?)\b", text)):
+            assert f"| {code} |" in physics, (page.name, code)
