@@ -183,7 +183,8 @@ def test_every_reference_in_the_docs_resolves_inside_the_repo():
         text = page.read_text()
         for phrase in ("design notes", "issue ", "the issue's", "../shared"):
             assert phrase not in text.lower(), (page.name, phrase)
-        for path in re.findall(r"\b((?:docs|benchmarks|examples|tests|src/slung)/[\w/.-]+\.(?:md|py|toml))", text):
+        pattern = r"\b((?:docs|benchmarks|examples|tests|src/slung)/[\w/.-]+\.(?:md|py|toml))"
+        for path in re.findall(pattern, text):
             assert (ROOT / path).exists(), (page.name, path)
         for path in re.findall(r"`(slung/[\w/]+\.py)`", text):
             assert (ROOT / "src" / path).exists(), (page.name, path)
