@@ -39,7 +39,7 @@ CLAIMS: list[tuple[str, float, str, bool]] = [
     ("sweep, 1000 x 60 s flights, 2 threads", 38.0, "s", False),
     ("slung reproduce, cold cache", 120.0, "s", False),
     ("pytest, the whole suite", 210.0, "s", False),
-    ("MP4, 60 s flight at 25 fps", 44.8, "s", False),
+    ("MP4, 60 s flight at 25 fps", 39.0, "s", False),
 ]
 """(figure, the README's value, unit, higher is better); the last three need --full."""
 

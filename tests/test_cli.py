@@ -72,7 +72,7 @@ def test_reproduce_writes_report(tmp_path):
     for name, ((t0, t1), _) in ANIMATIONS.items():
         assert f'href="animations/{name}.gif"' in html
         with Image.open(tmp_path / "animations" / f"{name}.gif") as gif:
-            assert gif.n_frames == round((t1 - t0) * 10) + 1 and gif.size == (480, 360)
+            assert gif.n_frames == round((t1 - t0) * 10) + 1 and gif.size == (480, 270)
     # the committed results table is what the code produces: README and docs quote it
     committed = (Path(__file__).parents[1] / "docs" / "results.md").read_text()
     assert (tmp_path / "results.md").read_text() == committed, "docs/results.md is stale: copy it"

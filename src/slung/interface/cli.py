@@ -44,6 +44,8 @@ class _LazyProgress:
             self._bar.stop()
 
     def update(self, completed: float | None = None, description: str | None = None) -> None:
+        if not self._bar.console.is_terminal:  # progress is for a person at a terminal only
+            return
         if not self._started:
             self._bar.start()
             self._started = True
@@ -125,18 +127,35 @@ def plot(
 def animate(
     result_file: Annotated[Path, typer.Argument(help="a result.nc written by slung")],
     out: Annotated[Path, typer.Option("--out", "-o", help="flight.mp4 or flight.gif")] = Path("flight.mp4"),
-    fps: Annotated[float, typer.Option(min=0.1, help="frames per simulated second")] = 25.0,
-    follow: Annotated[bool, typer.Option(help="a view that follows the vehicle")] = False,
+    fps: Annotated[
+        float | None, typer.Option(min=0.1, help="frames per second of the file (default: 25 MP4, 10 GIF)")
+    ] = None,
+    speed: Annotated[float, typer.Option(min=0.01, help="simulated seconds per second of the file")] = 1.0,
+    size: Annotated[
+        str | None, typer.Option(help="frame size WIDTHxHEIGHT in pixels (default: 800x450 MP4, 480x270 GIF)")
+    ] = None,
+    follow: Annotated[bool, typer.Option(help="the camera follows the vehicle (else a fixed view)")] = True,
     start: Annotated[float | None, typer.Option(help="first frame's time [s] (default 0)")] = None,
     end: Annotated[float | None, typer.Option(help="last frame's time [s] (default: the run's end)")] = None,
 ) -> None:
-    """Animate a saved run: MP4 (imageio-ffmpeg) or GIF, a 3-D view of the vehicle and the load."""
+    """Animate a saved run: MP4 (imageio-ffmpeg) or GIF; a 3-D view of the vehicle and the load
+    beside traces of the swing, the tracking error and the rotor thrusts."""
     from slung.interface.animate import animate as render
 
+    pixels = None
+    if size is not None:
+        try:
+            w, h = (int(v) for v in size.lower().split("x"))
+            pixels = (w, h)
+        except ValueError:
+            _fail(f"--size: WIDTHxHEIGHT in pixels, e.g. 800x450 (got {size!r})")
+            return
     result = _read_result(result_file)
     t0 = time.perf_counter()
     try:
-        render(result, out, fps=fps, follow=follow, start=start, end=end)
+        with _progress() as bar:
+            render(result, out, fps=fps, follow=follow, start=start, end=end, speed=speed, size=pixels,
+                   progress=lambda f: bar.update(completed=f, description=f"frames: {out.name}"))  # fmt: skip
     except (ImportError, ValueError, OSError) as exc:
         _fail(str(exc))
         return

@@ -7,6 +7,7 @@ shown in degrees; everything else in SI units. ``FIGURES`` maps group names to f
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -46,13 +47,19 @@ __all__ = [
 _REF = {"color": "0.35", "linestyle": "--", "linewidth": 1.2}
 
 
-def _figure(rows: int = 1, height: float = 3.2, **kw: Any) -> tuple[Figure, Any]:
+def _plt() -> Any:
+    """matplotlib.pyplot on a headless backend (unless inline in a notebook)."""
     import matplotlib
 
     if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def _figure(rows: int = 1, height: float = 3.2, **kw: Any) -> tuple[Figure, Any]:
+    plt = _plt()
     fig, axes = plt.subplots(rows, 1, figsize=(8.5, height * rows), squeeze=False, sharex=True, **kw)
     return fig, axes[:, 0]
 
@@ -243,27 +250,70 @@ def nn_weights(result: Result) -> Figure:
 # --- comparisons of several runs (label -> result) ---
 
 
+MAX_LINES = 4
+"""Most runs drawn on one axes; more are split into small multiples, the first run (the
+baseline) repeated in grey in each."""
+
+
 def _compare_title(what: str, results: dict[str, Result]) -> str:
-    """``what: a vs b``, on two lines when more than two runs are compared."""
+    """``what: a vs b`` for two runs; ``what: N runs`` for more (their names are in the legends)."""
     if len(results) <= 2:
-        return f"{what}: " + " vs ".join(results)
-    return f"{what}\n" + " vs ".join(results)
+        title = f"{what}: " + " vs ".join(results)
+        if len(title) <= 70:
+            return title
+    return f"{what}: {len(results)} runs"
+
+
+def _groups(results: dict[str, Result]) -> list[list[tuple[int, str, Result]]]:
+    """(colour index, label, run) per axes: all together when few, else the baseline (first) in
+    every group with at most ``MAX_LINES - 1`` others."""
+    items = [(k, label, r) for k, (label, r) in enumerate(results.items())]
+    if len(items) <= MAX_LINES:
+        return [items]
+    first, rest = items[0], items[1:]
+    n = -(-len(rest) // (MAX_LINES - 1))
+    bounds = np.linspace(0, len(rest), n + 1).round().astype(int)  # sizes differ by one at most
+    return [[first, *rest[a:b]] for a, b in itertools.pairwise(bounds)]
+
+
+def _colour(k: int, grouped: bool) -> str:
+    """Run ``k``'s colour: C0, C1, … ; in small multiples the baseline grey and the others
+    never grey (C7 is matplotlib's grey)."""
+    if not grouped:
+        return f"C{k}"
+    return "0.6" if k == 0 else ("C0", "C1", "C2", "C3", "C4", "C5", "C6", "C8", "C9")[(k - 1) % 9]
 
 
 def _compare_series(
     results: dict[str, Result], names: tuple[str, ...], ylabels: tuple[str, ...], title: str,
     scale: float = 1.0, reference: bool = False,
 ) -> Figure:  # fmt: skip
-    """One panel per signal, one line per run (label -> result)."""
-    fig, axes = _figure(len(names), 2.5)
+    """One panel per signal, one line per run (label -> result); with more than ``MAX_LINES``
+    runs, one column of panels per group of runs (:func:`_groups`), the legend above each."""
+    groups = _groups(results)
+    if len(groups) == 1:
+        fig, axes = _figure(len(names), 2.5)
+        grid = [[ax] for ax in axes]
+    else:
+        size = (4.2 * len(groups), 2.6 * len(names) + 0.8)
+        fig, grid = _plt().subplots(len(names), len(groups), figsize=size, squeeze=False, sharex=True,
+                                    sharey="row")  # fmt: skip
     first = next(iter(results.values()))
-    for ax, name, ylabel in zip(axes, names, ylabels, strict=True):
-        if reference:
-            ax.plot(first.time, scale * first[f"{name}_ref"], label="reference", **_REF)
-        for k, (label, r) in enumerate(results.items()):
-            ax.plot(r.time, scale * r[name], label=label, color=f"C{k}", linewidth=1.0)
-        _panel(ax, ylabel)
-    axes[-1].set_xlabel("time [s]")
+    for row, (name, ylabel) in enumerate(zip(names, ylabels, strict=True)):
+        for col, group in enumerate(groups):
+            ax = grid[row][col]
+            if reference:
+                ax.plot(first.time, scale * first[f"{name}_ref"], label="reference", **_REF)
+            for k, label, r in group:
+                ax.plot(
+                    r.time, scale * r[name], label=label, linewidth=1.0, color=_colour(k, len(groups) > 1)
+                )
+            _panel(ax, ylabel if col == 0 else "", legend=len(groups) == 1)
+            if len(groups) > 1 and row == 0:
+                ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=7, frameon=False)
+    for ax in grid[-1]:
+        ax.set_xlabel("time [s]")
+    axes = [row[0] for row in grid]
     fig.suptitle(_compare_title(title, results), fontsize=11)
     fig.tight_layout()
     return fig
@@ -277,16 +327,23 @@ def compare_position(results: dict[str, Result]) -> Figure:
 
 def compare_xy(results: dict[str, Result]) -> Figure:
     """XY tracks of several runs (thesis Fig. 5.95)."""
-    fig, (ax,) = _figure(1, 5.5)
+    groups = _groups(results)
+    fig, axs = _plt().subplots(1, len(groups), figsize=(7.5 if len(groups) == 1 else 4.2 * len(groups), 5.5),
+                               squeeze=False)  # fmt: skip
     first = next(iter(results.values()))
-    ax.plot(first["x_ref"], first["y_ref"], label="reference", **_REF)
-    for k, (label, r) in enumerate(results.items()):
-        ax.plot(r["x"], r["y"], label=f"{label} ({r.status.name.lower()})", color=f"C{k}")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(alpha=0.3)
-    _legend(ax)
+    for ax, group in zip(axs[0], groups, strict=True):
+        ax.plot(first["x_ref"], first["y_ref"], label="reference", **_REF)
+        for k, label, r in group:
+            colour = _colour(k, len(groups) > 1)
+            ax.plot(r["x"], r["y"], label=f"{label} ({r.status.name.lower()})", color=colour)
+        ax.set_xlabel("x [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+        if len(groups) == 1:
+            _legend(ax)
+        else:
+            ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=7, frameon=False)
+    axs[0][0].set_ylabel("y [m]")
     fig.suptitle(_compare_title("XY tracking", results), fontsize=11)
     fig.tight_layout()
     return fig
@@ -299,16 +356,22 @@ def compare_3d(results: dict[str, Result]) -> Figure:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(7.5, 6.0))
-    ax = fig.add_subplot(projection="3d")
+    groups = _groups(results)
+    fig = plt.figure(figsize=(7.5, 6.0) if len(groups) == 1 else (4.4 * len(groups), 5.2))
     first = next(iter(results.values()))
-    ax.plot(first["x_ref"], first["y_ref"], first["z_ref"], label="reference", **_REF)
-    for k, (label, r) in enumerate(results.items()):
-        ax.plot(r["x"], r["y"], r["z"], label=f"{label} ({r.status.name.lower()})", color=f"C{k}")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
-    _legend(ax)
+    for col, group in enumerate(groups):
+        ax = fig.add_subplot(1, len(groups), col + 1, projection="3d")
+        ax.plot(first["x_ref"], first["y_ref"], first["z_ref"], label="reference", **_REF)
+        for k, label, r in group:
+            colour = _colour(k, len(groups) > 1)
+            ax.plot(r["x"], r["y"], r["z"], label=f"{label} ({r.status.name.lower()})", color=colour)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        if len(groups) == 1:
+            _legend(ax)
+        else:
+            ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=7, frameon=False)
     fig.suptitle(_compare_title("3D tracking", results), fontsize=11)
     fig.tight_layout()
     return fig

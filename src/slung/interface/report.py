@@ -254,7 +254,7 @@ def reproduce(
     if build.exists():  # left by a process that was killed
         shutil.rmtree(build)
     try:
-        _build(build, names, stage or (lambda what, done, total: None), animations)
+        _build(build, names, stage or (lambda what, done, total: None), animations, previous=out)
         _swap(build, out)
     finally:
         shutil.rmtree(build, ignore_errors=True)
@@ -272,7 +272,7 @@ def _swap(build: Path, out: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
-def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool) -> None:
+def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool, previous: Path) -> None:
     from slung.simulation import simulate
     from slung.sweep.execute import warm
 
@@ -300,7 +300,7 @@ def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool) -
     n = len(scenarios)
     for k, (name, sc) in enumerate(scenarios.items()):
         results[name] = simulate(sc, progress=lambda f, k=k, name=name: stage(f"scenario {name}", k + f, n))
-    anims = Animations(results, out) if animations else None  # rendered beside the rest
+    anims = Animations(results, out, previous) if animations else None  # rendered beside the rest
     try:
         _write_all(out, names, others, scenarios, results, stage, anims)
     finally:
