@@ -243,3 +243,10 @@ def test_the_scenario_listing_keeps_one_column_for_long_names():
 def test_the_default_output_folders_are_ignored_by_git():
     ignored = (Path(__file__).parents[1] / ".gitignore").read_text().split()
     assert {"runs/", "sweeps/", "report/"} <= set(ignored)
+
+
+def test_reproduce_refuses_to_replace_a_folder_that_is_not_a_report(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "is not a slung report" in res.output
+    assert (tmp_path / "notes.txt").read_text() == "mine" and len(list(tmp_path.iterdir())) == 1

@@ -212,9 +212,14 @@ def reproduce(
         label = f"{what} ({int(done) + 1}/{of})" if what.startswith("scenario ") else what
         bar.update(task, description=label, completed=done, total=max(of, 1))
 
+    from slung.params import ParamsError
+
     try:
         with bar:
             path = run_all(out, names, stage=stage, animations=animations)
+    except ParamsError as exc:
+        _fail(str(exc))
+        return
     except KeyboardInterrupt:
         _fail_interrupted(f"{out} is as it was")
         return

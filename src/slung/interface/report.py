@@ -249,7 +249,12 @@ def reproduce(
 
     The report is built in a hidden folder beside ``out`` and swapped in only when complete: an
     error or Ctrl-C leaves ``out`` as it was (a previous report whole, or nothing)."""
-    out = Path(out)
+    out = Path(out).resolve()
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / "report.html").exists())):
+        raise ScenarioError(
+            f"--out {out}: exists and is not a slung report (no report.html); it would be replaced: "
+            "choose a new folder"
+        )
     build = out.with_name(f".{out.name}.building")
     if build.exists():  # left by a process that was killed
         shutil.rmtree(build)
