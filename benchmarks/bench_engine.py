@@ -72,12 +72,11 @@ def warm_start_seconds() -> float:
     return time.perf_counter() - t0
 
 
-def main() -> None:
+def plant_us_per_step(n: int = 200_000) -> float:
+    """us per open-loop RK4 step of the coupled plant (load swinging, off hover)."""
     import slung
     from slung.plant import hover_input, params_array
-    from slung.scenarios.schema import Scenario, load
     from slung.simulation.loop import integrate_open_loop
-    from slung.wind import WindField
 
     params = slung.Params()
     p = params_array(params)
@@ -85,28 +84,47 @@ def main() -> None:
     x0[2] = 10.0
     x0[6:8] = [0.2, -0.1]
     u = hover_input(params) + np.array([0.5, 0.01, -0.01, 0.001])
-    n = 200_000
     integrate_open_loop(x0, u, p, 1e-3, 10)  # compile / load from cache
-    t_plant = _best(lambda: integrate_open_loop(x0, u, p, 1e-3, n))
-    plant_us = t_plant / n * 1e6
+    return _best(lambda: integrate_open_loop(x0, u, p, 1e-3, n)) / n * 1e6
 
-    data = load("hover").model_dump()
-    data.update(duration=60.0, log_period=0.01)
-    data["initial"].update(position=(0.5, -0.5, 5.0), load_angles=(0.15, -0.1))
-    hover = Scenario.from_dict(data)
+
+def flc_scenario():
+    """The FLC on the square with the 1 kg load, 60 s."""
+    from slung.scenarios.schema import Scenario, load
 
     data = load("square-flc-load").model_dump()
     data["duration"] = 60.0
-    flc = Scenario.from_dict(data)
+    return Scenario.from_dict(data)
+
+
+def nn_scenario(outer: bool):
+    """The NN-FLC on the square with the load, 60 s: the thesis network, or (``outer``) the
+    product network with the outer 11-10-2 network."""
+    from slung.scenarios.schema import Scenario, load
 
     data = load("square-nnflc").model_dump()
     data.update(duration=60.0)
     data["params"]["load_attached"] = True
     data["initial"] = {"position": (0.0, 0.0, 3.0)}
     data["trajectory"]["start_altitude"] = 3.0
-    nn = Scenario.from_dict(data)
-    data["controller"]["gains"] = {"nn": {"outer": True, "F_attitude": 2.0}}
-    nn_outer = Scenario.from_dict(data)  # the product network: + the outer 11-10-2 network
+    if outer:
+        data["controller"]["gains"] = {"nn": {"outer": True, "F_attitude": 2.0}}
+    return Scenario.from_dict(data)
+
+
+def main() -> None:
+    import slung
+    from slung.scenarios.schema import Scenario, load
+    from slung.wind import WindField
+
+    plant_us = plant_us_per_step()
+
+    data = load("hover").model_dump()
+    data.update(duration=60.0, log_period=0.01)
+    data["initial"].update(position=(0.5, -0.5, 5.0), load_angles=(0.15, -0.1))
+    hover = Scenario.from_dict(data)
+
+    flc, nn, nn_outer = flc_scenario(), nn_scenario(False), nn_scenario(True)
 
     data = load("square-flc-load-turbulence").model_dump()
     data["duration"] = 60.0

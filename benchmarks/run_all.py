@@ -61,30 +61,13 @@ def _machine() -> str:
 
 
 def _engine() -> dict[str, float]:
-    import bench_engine
+    import bench_engine as be
 
     import slung
-    from slung.plant import hover_input, params_array
-    from slung.scenarios.schema import Scenario, load
-    from slung.simulation.loop import integrate_open_loop
 
-    params = slung.Params()
-    p, x0 = params_array(params), np.zeros(16)
-    x0[2], x0[6:8] = 10.0, [0.2, -0.1]
-    u = hover_input(params) + np.array([0.5, 0.01, -0.01, 0.001])
-    integrate_open_loop(x0, u, p, 1e-3, 10)
-    plant = bench_engine._best(lambda: integrate_open_loop(x0, u, p, 1e-3, 200_000)) / 200_000 * 1e6
-    data = load("square-flc-load").model_dump()
-    data["duration"] = 60.0
-    _, flc = bench_engine.marginal_us_per_step(slung, Scenario.from_dict(data))
-    data = load("square-nnflc").model_dump()
-    data.update(duration=60.0)
-    data["params"]["load_attached"] = True
-    data["initial"] = {"position": (0.0, 0.0, 3.0)}
-    data["trajectory"]["start_altitude"] = 3.0
-    data["controller"]["gains"] = {"nn": {"outer": True, "F_attitude": 2.0}}
-    _, nn = bench_engine.marginal_us_per_step(slung, Scenario.from_dict(data))
-    return {CLAIMS[0][0]: plant, CLAIMS[1][0]: flc, CLAIMS[2][0]: nn}
+    _, flc = be.marginal_us_per_step(slung, be.flc_scenario())
+    _, nn = be.marginal_us_per_step(slung, be.nn_scenario(outer=True))
+    return {CLAIMS[0][0]: be.plant_us_per_step(), CLAIMS[1][0]: flc, CLAIMS[2][0]: nn}
 
 
 def _env() -> dict[str, float]:
@@ -111,8 +94,6 @@ def _wall(cmd: list[str], env: dict[str, str] | None = None, cwd: Path | None = 
 
 
 def _full() -> dict[str, float]:
-    import bench_animate  # noqa: F401  (its flight, timed here once)
-
     import slung
     from slung.interface.animate import animate
     from slung.scenarios.schema import Scenario, load

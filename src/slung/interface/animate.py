@@ -185,7 +185,6 @@ class _Scene:
 
         fig = plt.figure(figsize=(WIDTH_IN, WIDTH_IN * size[1] / size[0]), dpi=size[0] / WIDTH_IN)
         self.fig = fig
-        plt.rcParams.update({"font.size": 7})
         rows = 3 if self.load is not None else 2
         gs = fig.add_gridspec(rows, 2, width_ratios=(1.35, 1.0), left=0.0, right=0.97, top=0.9, bottom=0.11,
                               hspace=0.35, wspace=0.22)  # fmt: skip
@@ -208,9 +207,9 @@ class _Scene:
         (self.dead,) = ax3.plot([], [], [], "X", color="red", ms=9, ls="none")  # a failed rotor
         (self.cable,) = ax3.plot([], [], [], color="0.25", lw=1.0)
         (self.load_pt,) = ax3.plot([], [], [], "o", color="C3", ms=6)
-        ax3.set_xlabel("x [m]", labelpad=-6)
-        ax3.set_ylabel("y [m]", labelpad=-6)
-        ax3.set_zlabel("z [m]", labelpad=-6)
+        ax3.set_xlabel("x [m]", labelpad=-6, fontsize=7)
+        ax3.set_ylabel("y [m]", labelpad=-6, fontsize=7)
+        ax3.set_zlabel("z [m]", labelpad=-6, fontsize=7)
         ax3.tick_params(pad=-2, labelsize=6)
         from matplotlib.ticker import MaxNLocator
 

@@ -193,6 +193,7 @@ def reproduce(
 
     from slung.interface.report import reproduce as run_all
     from slung.interface.report import thesis_scenarios
+    from slung.params import ParamsError
     from slung.scenarios.schema import bundled
 
     names = thesis_scenarios()
@@ -211,8 +212,6 @@ def reproduce(
             seen.append(group)
         label = f"{what} ({int(done) + 1}/{of})" if what.startswith("scenario ") else what
         bar.update(task, description=label, completed=done, total=max(of, 1))
-
-    from slung.params import ParamsError
 
     try:
         with bar:

@@ -331,7 +331,7 @@ def _write_all(
         rob_figures += figs
     nn_md, nn_html, nn_figures = nn_section(out, lambda done, total: stage("the NN-FLC study", done, total))
     summary = {}
-    n_sections = sum(1 for _ in names) + sum(
+    n_sections = len(names) + sum(
         1 for n in others if scenarios[n].wind is not None or scenarios[n].report.compare
     )
     written = []

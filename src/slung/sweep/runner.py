@@ -53,27 +53,26 @@ def run_sweep(
     base = spec.base_data()
     size = chunk_size(spec, *spec.longest(base))
     parts = chunks(spec.n_runs, size)
-    state = {"todo": [], "done": 0}
+    done = failed = 0
 
     def start() -> list[int]:
         """Create (or check) the store, once the runs can start: the chunks still to run."""
+        nonlocal done
         open_store(out, spec, len(parts), size, resume)
         todo = [k for k in range(len(parts)) if k not in done_chunks(out)]
-        state["done"] = sum(len(parts[k]) for k in range(len(parts)) if k not in todo)
+        done = sum(len(parts[k]) for k in range(len(parts)) if k not in todo)
         if progress is not None:
-            progress(state["done"], 0, spec.n_runs)
+            progress(done, failed, spec.n_runs)
         return todo
 
-    failed = 0
-
     def store(k: int, chunk: dict) -> None:
-        nonlocal failed
+        nonlocal done, failed
         ds = chunk_dataset(chunk, spec)
         write_chunk(out, k, ds)
-        state["done"] += ds.sizes["run"]
+        done += ds.sizes["run"]
         failed += int((~ds["ok"]).sum())
         if progress is not None:
-            progress(state["done"], failed, spec.n_runs)
+            progress(done, failed, spec.n_runs)
 
     if scheduler is not None or workers is not None:
         _on_dask(spec, base, parts, start, store, scheduler, workers)
