@@ -19,6 +19,7 @@ LAYERS = {
     "slung._threads": 0,
     "slung.params": 0,
     "slung.status": 0,
+    "slung.layout": 0,
     "slung.plant": 1,
     "slung.trajectory": 2,
     "slung.wind": 2,
