@@ -23,6 +23,7 @@ LAYERS = {
     "slung.plant": 1,
     "slung.trajectory": 2,
     "slung.wind": 2,
+    "slung.sensing": 2,
     "slung.control": 3,
     "slung.scenarios": 4,
     "slung.scenario": 4,

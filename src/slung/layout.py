@@ -15,6 +15,7 @@ declared, which is what the test that no two fields overlap walks.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -106,7 +107,7 @@ class Layout:
         """Pairs of fields whose entries overlap (none for a layout built by this class; the
         test calls it on every declared layout)."""
         fs: Sequence[Field] = sorted(self.fields.values(), key=lambda f: f.offset)
-        return [(a.name, b.name) for a, b in zip(fs, fs[1:], strict=False) if b.offset < a.stop]
+        return [(a.name, b.name) for a, b in itertools.pairwise(fs) if b.offset < a.stop]
 
     def __repr__(self) -> str:
         return f"Layout({self.array!r}, {len(self.fields)} fields, size {self.size})"

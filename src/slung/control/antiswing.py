@@ -32,6 +32,7 @@ from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from slung.control.shapers import SHAPERS, impulses
+from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.trajectory.segments import evaluate_into
@@ -41,15 +42,37 @@ __all__ = ["METHODS", "PRESETS", "AntiSwing", "AntiSwingSpec", "shape_input", "s
 METHODS = ("tdf", *SHAPERS)
 """tdf: the delayed feedback; zv, zvd, ei: input shapers of the reference."""
 
+MAX_IMPULSES = 3
+"""The most impulses a shaper has (EI, ZVD: 3)."""
+
 # parameter layout: on, TDF gains and delays; then the method (0: TDF, 1: a shaper), the
 # number of impulses, their times [s] and amplitudes
-A_ON, A_KX, A_KY, A_NDX, A_NDY, A_VEL, A_NBUF, A_SHAPER, A_NIMP = range(9)
-A_T = 9
-A_W = 12
-NAP = 15
-# state layout: samples written so far, then the buffer (nbuf x 4)
-S_COUNT = 0
-S_BUF = 1
+ANTISWING_PARAMS = Layout(
+    "antiswing params",
+    [
+        ("on", 1, "-"),  # flag
+        ("k_x", 1, "m/rad"),  # k_x L
+        ("k_y", 1, "m/rad"),  # k_y L
+        ("n_delay_x", 1, "-"),  # the delay tau_x in control periods
+        ("n_delay_y", 1, "-"),
+        ("velocity", 1, "-"),  # flag: also correct the velocity reference
+        ("n_buf", 1, "-"),  # rows of the delay line
+        ("shaper", 1, "-"),  # method: 0 TDF, 1 a shaper
+        ("n_impulses", 1, "-"),
+        ("t_impulses", MAX_IMPULSES, "s"),
+        ("amplitudes", MAX_IMPULSES, "-"),
+    ],
+)
+A_ON, A_KX, A_KY, A_NDX, A_NDY, A_VEL, A_NBUF = ANTISWING_PARAMS.at(
+    "on", "k_x", "k_y", "n_delay_x", "n_delay_y", "velocity", "n_buf"
+)
+A_SHAPER, A_NIMP, A_T, A_W = ANTISWING_PARAMS.at("shaper", "n_impulses", "t_impulses", "amplitudes")
+NAP = ANTISWING_PARAMS.size
+# state layout: samples written so far, then the buffer (nbuf x 4: phiL, thetaL, dphiL, dthetaL),
+# from S_BUF (its length is set by the delay)
+ANTISWING_STATE = Layout("antiswing state", [("count", 1, "-")])
+S_COUNT = ANTISWING_STATE.at("count")
+S_BUF = ANTISWING_STATE.size
 
 PRESETS = {
     "thesis": {"k": 0.4, "tau": 0.32, "velocity": False},

@@ -51,20 +51,34 @@ from slung.status import SimStatus
 
 __all__ = ["FTCSpec", "FaultTolerantController", "ftc_step", "reduced_mixer"]
 
-# parameters: the FLC's (nominal model, gains, rotor spin senses), then
-(T_DEAD, T_DETECT, T_RU, T_RP, T_RQ) = range(flc.NCP_FLC, flc.NCP_FLC + 5)
-T_SUB = flc.NCP_FLC + 5  # 3x3 inverse: (u, tau_p, tau_q) -> thrusts of the live rotors
-T_LIVE = T_SUB + 9  # indices of the 3 live rotors
-T_LO = T_LIVE + 3  # lower thrust limits of rotors 1..4
-NCP_FTC = T_LO + 4
+FT_PARAMS = flc.FLC_PARAMS.extend(
+    "ftc params",
+    [
+        ("dead", 1, "-"),  # 0-based index of the dead rotor
+        ("detection_time", 1, "s"),
+        # yaw row: tau_r = r_u u + r_p tau_p + r_q tau_q
+        ("r_u", 1, "m"),
+        ("r_p", 1, "-"),
+        ("r_q", 1, "-"),
+        ("sub", 9, "-"),  # 3x3 inverse: (u, tau_p, tau_q) -> thrusts of the live rotors
+        ("live", 3, "-"),  # indices of the 3 live rotors
+        ("T_lo", 4, "N"),  # lower thrust limits of rotors 1..4
+    ],
+)
+"""The fault-tolerant controller's parameters: the FLC's (nominal model, gains, rotor spin
+senses), then the reduced mixer's."""
+(T_DEAD, T_DETECT, T_RU, T_RP, T_RQ) = FT_PARAMS.at("dead", "detection_time", "r_u", "r_p", "r_q")
+T_SUB, T_LIVE, T_LO = FT_PARAMS.at("sub", "live", "T_lo")
+NCP_FTC = FT_PARAMS.size
 
 LATE_DETECTION_WINDOW = 2.0
 """A vehicle lost within this long after a late detection [s] was lost to the delay."""
 
 # state: the FLC's (its previous-thrust slots serve the gyro estimate in both modes), then mode
-S_MODE = flc.NS_FLC
+FT_STATE = flc.FLC_STATE.extend("ftc state", [("mode", 1, "-")])  # mode: 0 nominal, 1 fault-tolerant
+S_MODE = FT_STATE.at("mode")
 S_TP = flc.S_TPREV
-NS_FTC = S_MODE + 1
+NS_FTC = FT_STATE.size
 
 
 def reduced_mixer(l: float, d: float, dead: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

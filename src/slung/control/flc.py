@@ -37,6 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from slung.control.base import ControllerSpec
 from slung.control.kernel import KernelController
+from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import SPIN, mixer_matrix
@@ -54,27 +55,86 @@ __all__ = [
     "yaw_filter",
 ]
 
-# parameter array layout
-(F_M, F_G, F_IXX, F_IYY, F_IZZ, F_KT, F_KR, F_IR, F_B, F_TMAX) = range(10)
-F_GINV = 10  # 16 entries
-F_SPIN = 26  # 4 entries
-(F_LAM, F_KV) = (30, 34)  # 4 entries each: phi, theta, psi, z
-(F_KPO, F_KDO, F_TILT, F_UFLOOR, F_EXACT, F_SIGN) = range(38, 44)
-(F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS, F_MASSFREE) = range(44, 51)
-(F_YRATE, F_YACC) = (51, 52)
-(F_KI, F_KIZ, F_IMAX) = (53, 54, 55)
-NCP_FLC = 56
+FLC_PARAMS = Layout(
+    "flc params",
+    [
+        # the nominal model
+        ("M", 1, "kg"),  # total mass m + m_L
+        ("g", 1, "m/s^2"),
+        ("Ixx", 1, "kg m^2"),
+        ("Iyy", 1, "kg m^2"),
+        ("Izz", 1, "kg m^2"),
+        ("k_t", 1, "N s/m"),
+        ("k_r", 1, "N m s/rad"),
+        ("I_r", 1, "kg m^2"),
+        ("b", 1, "N s^2/rad^2"),
+        ("thrust_max", 1, "N"),
+        ("Ginv", 16, "-"),  # 4x4 row-major inverse mixer: (u, tau_p, tau_q, tau_r) -> thrusts
+        ("spin", 4, "-"),  # rotor spin senses s_i
+        # the gains, channels (phi, theta, psi, z)
+        ("Lambda", 4, "1/s"),
+        ("K_v", 4, "N m s/rad"),  # z channel: N s/m
+        ("Kp_o", 1, "1/s^2"),
+        ("Kd_o", 1, "1/s"),
+        ("tilt_max", 1, "rad"),
+        ("u_floor", 1, "-"),  # fraction of M g
+        ("exact_tilt", 1, "-"),  # flag
+        ("sign", 1, "-"),  # -1: the literal thesis error sign (C1), else +1
+        ("v_max", 1, "m/s"),
+        ("vz_max", 1, "m/s"),
+        ("filter_omega", 1, "rad/s"),
+        ("tilt_rate_max", 1, "rad/s"),
+        ("tilt_acc_max", 1, "rad/s^2"),
+        ("ts", 1, "s"),  # control period
+        ("mass_free_outer", 1, "-"),  # flag
+        ("yaw_rate_max", 1, "rad/s"),
+        ("yaw_acc_max", 1, "rad/s^2"),
+        ("Ki", 1, "1/s^3"),
+        ("Ki_z", 1, "1/s^3"),
+        ("integral_max", 1, "m/s^2"),
+    ],
+)
+"""The FLC's parameter array (nominal model + gains); other controllers extend it."""
+(F_M, F_G, F_IXX, F_IYY, F_IZZ, F_KT, F_KR, F_IR, F_B, F_TMAX) = FLC_PARAMS.at(
+    "M", "g", "Ixx", "Iyy", "Izz", "k_t", "k_r", "I_r", "b", "thrust_max"
+)
+F_GINV, F_SPIN, F_LAM, F_KV = FLC_PARAMS.at("Ginv", "spin", "Lambda", "K_v")
+(F_KPO, F_KDO, F_TILT, F_UFLOOR, F_EXACT, F_SIGN) = FLC_PARAMS.at(
+    "Kp_o", "Kd_o", "tilt_max", "u_floor", "exact_tilt", "sign"
+)
+(F_VMAX, F_VZMAX, F_WF, F_RATE, F_ACC, F_TS, F_MASSFREE) = FLC_PARAMS.at(
+    "v_max", "vz_max", "filter_omega", "tilt_rate_max", "tilt_acc_max", "ts", "mass_free_outer"
+)
+(F_YRATE, F_YACC) = FLC_PARAMS.at("yaw_rate_max", "yaw_acc_max")
+(F_KI, F_KIZ, F_IMAX) = FLC_PARAMS.at("Ki", "Ki_z", "integral_max")
+NCP_FLC = FLC_PARAMS.size
 
 YAW_AUTHORITY_SHARE = 0.4
 """Share of the hover yaw torque d M g that the yaw reference's acceleration may ask for by
 default; the rest is left to the yaw feedback and the rotational drag (docs/controllers.md)."""
 
-# state layout
-S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = range(5)
-S_TPREV = 5  # 4 entries
-S_PSIF, S_DPSIF = 9, 10
-S_IX, S_IY, S_IZ = 11, 12, 13  # outer-loop integrals of the position errors [m s]
-NS_FLC = 14
+FLC_STATE = Layout(
+    "flc state",
+    [
+        ("init", 1, "-"),  # 1 once the command filters are initialised
+        ("phi_f", 1, "rad"),  # command filter of phi_d: value, rate
+        ("dphi_f", 1, "rad/s"),
+        ("theta_f", 1, "rad"),  # command filter of theta_d
+        ("dtheta_f", 1, "rad/s"),
+        ("T_prev", 4, "N"),  # previous thrusts, for the gyro estimate
+        ("psi_f", 1, "rad"),  # yaw filter
+        ("dpsi_f", 1, "rad/s"),
+        ("int_x", 1, "m s"),  # outer-loop integrals of the position errors
+        ("int_y", 1, "m s"),
+        ("int_z", 1, "m s"),
+    ],
+)
+"""The FLC's explicit state; the fault controllers extend it."""
+S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = FLC_STATE.at("init", "phi_f", "dphi_f", "theta_f", "dtheta_f")
+S_TPREV = FLC_STATE.at("T_prev")
+S_PSIF, S_DPSIF = FLC_STATE.at("psi_f", "dpsi_f")
+S_IX, S_IY, S_IZ = FLC_STATE.at("int_x", "int_y", "int_z")
+NS_FLC = FLC_STATE.size
 
 
 class FLCGains(BaseModel):

@@ -19,16 +19,43 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from slung.control.base import ControllerSpec
 from slung.control.kernel import KernelController
+from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.coupled import rotation_entries
 
 __all__ = ["NCP_HOVER", "HoverController", "HoverGains", "HoverSpec", "hover_step"]
 
-C_MT, C_G, C_IXX, C_IYY, C_IZZ, C_KT, C_KR = range(7)
-C_TAUX0, C_TAUY0 = 7, 8
-C_KP_XY, C_KD_XY, C_KP_Z, C_KD_Z, C_KP_ATT, C_KD_ATT, C_KP_YAW, C_KD_YAW, C_TILT = range(9, 18)
-NCP_HOVER = 18
+HOVER_PARAMS = Layout(
+    "hover params",
+    [
+        ("M", 1, "kg"),  # total mass m + m_L
+        ("g", 1, "m/s^2"),
+        ("Ixx", 1, "kg m^2"),
+        ("Iyy", 1, "kg m^2"),
+        ("Izz", 1, "kg m^2"),
+        ("k_t", 1, "N s/m"),
+        ("k_r", 1, "N m s/rad"),
+        ("tau_x0", 1, "N m"),  # static hook moment m_L g (R_H x e3), x and y
+        ("tau_y0", 1, "N m"),
+        ("kp_xy", 1, "1/s^2"),
+        ("kd_xy", 1, "1/s"),
+        ("kp_z", 1, "1/s^2"),
+        ("kd_z", 1, "1/s"),
+        ("kp_att", 1, "1/s^2"),
+        ("kd_att", 1, "1/s"),
+        ("kp_yaw", 1, "1/s^2"),
+        ("kd_yaw", 1, "1/s"),
+        ("tilt_max", 1, "rad"),
+    ],
+)
+"""The hover controller's parameter array (nominal model + gains)."""
+C_MT, C_G, C_IXX, C_IYY, C_IZZ, C_KT, C_KR = HOVER_PARAMS.at("M", "g", "Ixx", "Iyy", "Izz", "k_t", "k_r")
+C_TAUX0, C_TAUY0 = HOVER_PARAMS.at("tau_x0", "tau_y0")
+(C_KP_XY, C_KD_XY, C_KP_Z, C_KD_Z, C_KP_ATT, C_KD_ATT, C_KP_YAW, C_KD_YAW, C_TILT) = HOVER_PARAMS.at(
+    "kp_xy", "kd_xy", "kp_z", "kd_z", "kp_att", "kd_att", "kp_yaw", "kd_yaw", "tilt_max"
+)
+NCP_HOVER = HOVER_PARAMS.size
 
 
 class HoverGains(BaseModel):

@@ -41,6 +41,7 @@ from slung.control.base import ControllerSpec
 from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
 from slung.control.kernel import KernelController
 from slung.control.nn import BIAS, FULL, OUTPUT, forward, update
+from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 
@@ -53,16 +54,61 @@ N_OUT_O = 2
 LEARNING = {"off": 0.0, "full": float(FULL), "output": float(OUTPUT), "bias": float(BIAS)}
 """``NNGains.learning`` -> the kernel's mode (``control/nn.py``)."""
 
-# extra parameters after the FLC's
-(N_L, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = range(flc.NCP_FLC, flc.NCP_FLC + 8)
-(N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = range(flc.NCP_FLC + 8, flc.NCP_FLC + 13)
-N_FC = flc.NCP_FLC + 13  # the output rates: 4 of the inner network's channels, 2 of the outer
-NCP_NN = N_FC + 6
+NNFLC_PARAMS = flc.FLC_PARAMS.extend(
+    "nnflc params",
+    [
+        ("hidden", 1, "-"),  # L, hidden neurons of the inner network
+        ("G", 1, "-"),  # hidden-layer learning rate
+        ("kappa", 1, "-"),  # e-modification gain (C4)
+        ("K_z", 1, "-"),  # robustifying gain (C4)
+        ("Z_B", 1, "-"),  # bound on the ideal weights
+        ("plain_laws", 1, "-"),  # flag: thesis laws 4.35-4.36
+        ("learning", 1, "-"),  # mode (LEARNING), 0: off
+        ("hover_feedforward", 1, "-"),  # flag: add M g to nu_z
+        ("outer", 1, "-"),  # flag: the outer network flies
+        ("hidden_outer", 1, "-"),
+        ("G_outer", 1, "-"),
+        ("kappa_outer", 1, "-"),
+        ("outer_every", 1, "-"),  # the outer network's period in control periods
+        ("F", N_OUT, "-"),  # output-layer rates of the inner network's channels
+        ("F_outer", N_OUT_O, "-"),  # output-layer rates of the outer network's
+    ],
+)
+"""The NN-FLC's parameters: the FLC's, then the networks'."""
+(N_L, N_GG, N_KAPPA, N_KZ, N_ZB, N_PLAIN, N_LEARN, N_FF) = NNFLC_PARAMS.at(
+    "hidden", "G", "kappa", "K_z", "Z_B", "plain_laws", "learning", "hover_feedforward"
+)
+(N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = NNFLC_PARAMS.at(
+    "outer", "hidden_outer", "G_outer", "kappa_outer", "outer_every"
+)
+N_FC, N_FCO = NNFLC_PARAMS.at("F", "F_outer")  # the output rates, N_FCO = N_FC + N_OUT
+NCP_NN = NNFLC_PARAMS.size
 
-# state layout: filters (tilt, yaw), previous thrust and nu_z, then the network
-S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF, S_UPREV, S_PSIF, S_DPSIF, S_NUZPREV = range(9)
-S_AXO, S_AYO, S_OCOUNT = 9, 10, 11  # the outer network's last outputs [m/s^2], its sample counter
-S_V = 12
+# state layout: filters (tilt, yaw), previous thrust and nu_z, then the network (not the FLC's
+# state: one previous thrust instead of four)
+NNFLC_STATE = Layout(
+    "nnflc state",
+    [
+        ("init", 1, "-"),  # 1 once the command filters are initialised
+        ("phi_f", 1, "rad"),  # command filter of phi_d: value, rate
+        ("dphi_f", 1, "rad/s"),
+        ("theta_f", 1, "rad"),  # command filter of theta_d
+        ("dtheta_f", 1, "rad/s"),
+        ("u_prev", 1, "N"),  # previous thrust
+        ("psi_f", 1, "rad"),  # yaw filter
+        ("dpsi_f", 1, "rad/s"),
+        ("nu_z_prev", 1, "N"),  # previous nu_z
+        ("ax_outer", 1, "m/s^2"),  # the outer network's last outputs
+        ("ay_outer", 1, "m/s^2"),
+        ("outer_count", 1, "-"),  # the outer network's sample counter
+    ],
+)
+"""The NN-FLC's fixed state; the networks' blocks (:func:`_block`, sized by the hidden layers)
+follow from S_V."""
+S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = NNFLC_STATE.at("init", "phi_f", "dphi_f", "theta_f", "dtheta_f")
+S_UPREV, S_PSIF, S_DPSIF, S_NUZPREV = NNFLC_STATE.at("u_prev", "psi_f", "dpsi_f", "nu_z_prev")
+S_AXO, S_AYO, S_OCOUNT = NNFLC_STATE.at("ax_outer", "ay_outer", "outer_count")
+S_V = NNFLC_STATE.size
 
 
 @njit(cache=True)
@@ -289,7 +335,7 @@ def _outer_network(
     s[S_AXO] = aux[17]
     s[S_AYO] = aux[18]
     if c[N_LEARN] != 0.0:
-        wn, _ = update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, c, N_FC + N_OUT, c[N_GO], c[N_KAPPAO],
+        wn, _ = update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, c, N_FCO, c[N_GO], c[N_KAPPAO],
                        c[N_PLAIN] != 0.0, c[flc.F_TS] * c[N_OEVERY], tmp, int(c[N_LEARN]))  # fmt: skip
     else:
         wn = 0.0
@@ -330,7 +376,8 @@ class NNFLCController(KernelController):
         c[N_LO], c[N_GO], c[N_KAPPAO] = nn.hidden_outer, nn.G_outer, nn.kappa_outer
         c[N_OEVERY] = max(1, round(nn.outer_period / self.control_period))  # scenarios: check_timing
         f_att = nn.F if nn.F_attitude is None else nn.F_attitude
-        c[N_FC : N_FC + 6] = (f_att, f_att, f_att, nn.F, nn.F_outer, nn.F_outer)
+        c[N_FC : N_FC + N_OUT] = (f_att, f_att, f_att, nn.F)
+        c[N_FCO : N_FCO + N_OUT_O] = (nn.F_outer, nn.F_outer)
         return c
 
     def init(self, params: Params) -> np.ndarray:

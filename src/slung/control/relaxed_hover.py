@@ -185,16 +185,46 @@ class RelaxedGains(BaseModel):
 
 
 N_GRID = 33
-# parameter layout after the FLC's
-(R_DETECT, R_M, R_G, R_KT, R_KPXY, R_KDXY, R_KPZ, R_KDZ, R_KIZ, R_TILT, R_L, R_TMAX, R_RMAX) = range(
-    flc.NCP_FLC, flc.NCP_FLC + 13
+RELAXED_PARAMS = flc.FLC_PARAMS.extend(
+    "relaxed params",
+    [
+        ("rh_detection_time", 1, "s"),
+        ("rh_M", 1, "kg"),  # total mass
+        ("rh_g", 1, "m/s^2"),
+        ("rh_k_t", 1, "N s/m"),
+        ("rh_kp_xy", 1, "1/s^2"),
+        ("rh_kd_xy", 1, "1/s"),
+        ("rh_kp_z", 1, "1/s^2"),
+        ("rh_kd_z", 1, "1/s"),
+        ("rh_ki_z", 1, "1/s^3"),
+        ("rh_tilt_max", 1, "rad"),
+        ("rh_l", 1, "m"),  # arm length
+        ("rh_thrust_max", 1, "N"),
+        ("rh_r_max", 1, "rad/s"),  # largest spin rate of the gain schedule
+        ("rh_Gamma_1", 4, "-"),  # column 0 (rotor 1) of the mixer
+        ("rh_Gamma_3", 4, "-"),  # column 2 (rotor 3) of the mixer
+        ("rh_K", 4 * N_GRID, "N m"),  # N_GRID x 4 LQR gains on (d1, d2, p, q); on p, q: N m s/rad
+    ],
 )
-R_GAMMA = flc.NCP_FLC + 13  # column 0 (rotor 1) and column 2 (rotor 3) of the mixer: 8 entries
-R_K = R_GAMMA + 8  # N_GRID x 4 gains
-NCP_RELAXED = R_K + 4 * N_GRID
-S_ZINT = flc.NS_FLC
-S_MODE = S_ZINT + 1
-NS_RELAXED = S_MODE + 1
+"""The relaxed-hover controller's parameters: the FLC's, then its own (``rh_``: some repeat
+the FLC's names, for the relaxed hover's own copy)."""
+R_DETECT, R_M, R_G, R_KT = RELAXED_PARAMS.at("rh_detection_time", "rh_M", "rh_g", "rh_k_t")
+(R_KPXY, R_KDXY, R_KPZ, R_KDZ, R_KIZ) = RELAXED_PARAMS.at(
+    "rh_kp_xy", "rh_kd_xy", "rh_kp_z", "rh_kd_z", "rh_ki_z"
+)
+R_TILT, R_L, R_TMAX, R_RMAX = RELAXED_PARAMS.at("rh_tilt_max", "rh_l", "rh_thrust_max", "rh_r_max")
+R_GAMMA, R_GAMMA3, R_K = RELAXED_PARAMS.at("rh_Gamma_1", "rh_Gamma_3", "rh_K")  # R_GAMMA3 = R_GAMMA + 4
+NCP_RELAXED = RELAXED_PARAMS.size
+# state: the FLC's, then the altitude integral and the mode
+RELAXED_STATE = flc.FLC_STATE.extend(
+    "relaxed state",
+    [
+        ("z_int", 1, "m s"),  # integral of the altitude error
+        ("mode", 1, "-"),  # 0 nominal, 1 relaxed hover
+    ],
+)
+S_ZINT, S_MODE = RELAXED_STATE.at("z_int", "mode")
+NS_RELAXED = RELAXED_STATE.size
 
 
 @njit(cache=True, error_model="numpy")
@@ -257,7 +287,7 @@ def relaxed_step(
     t1 = 0.5 * (u + dt13)
     t3 = 0.5 * (u - dt13)
     for i in range(4):
-        cmd[i] = c[R_GAMMA + 4 * 0 + i] * t1 + c[R_GAMMA + 4 + i] * t3
+        cmd[i] = c[R_GAMMA + i] * t1 + c[R_GAMMA3 + i] * t3
     aux[0] = math.acos(min(1.0, nz))
     aux[1] = 1.0
     aux[2] = d1
@@ -328,7 +358,7 @@ class RelaxedHoverController(FaultController):
         c[R_TILT], c[R_L], c[R_TMAX], c[R_RMAX] = g.tilt_max, n.l, n.thrust_max, g.r_grid_max
         gamma = mixer_matrix(n.l, n.d)
         c[R_GAMMA : R_GAMMA + 4] = gamma[:, 0]
-        c[R_GAMMA + 4 : R_GAMMA + 8] = gamma[:, 2]
+        c[R_GAMMA3 : R_GAMMA3 + 4] = gamma[:, 2]
         c[R_K : R_K + 4 * N_GRID] = self.gain_schedule()[1].ravel()
         return c
 

@@ -42,8 +42,12 @@ from slung.envs.kernel import (
 )
 from slung.params import Params
 from slung.plant import layout as ix
+from slung.plant.actuators import actuator_arrays
 from slung.plant.model import params_array
-from slung.simulation.loop import LIM, LIM_ATT, LIM_BOUND, LIM_CABLE, LIM_GROUND, LIM_LOAD_VZ
+from slung.scenarios.schema import Limits
+from slung.simulation.loop import LIM
+from slung.simulation.step import LIM_ATT, LIM_BOUND, LIM_CABLE, LIM_GROUND, LIM_LOAD_VZ
+from slung.wind import WindField
 
 __all__ = ["OPTIONS", "EnvBatch", "observation_bounds"]
 
@@ -94,9 +98,11 @@ class EnvBatch:
         g[G_PEN] = config.terminal_penalty
         g[G_ARENA] = config.arena
         self.g = g
-        lim = np.zeros(len(LIM))
+        # the engine's ground rules with the scenario defaults (a touchdown ends the episode:
+        # LANDED, GROUNDED or CRASHED); the load touching the ground ends it as a strike
+        lim = np.array([float(getattr(Limits(), name)) for name in LIM])
         lim[LIM_ATT], lim[LIM_CABLE], lim[LIM_BOUND] = config.att_max, config.cable_max, _STATE_BOUND
-        lim[LIM_GROUND], lim[LIM_LOAD_VZ] = 1.0, -1.0  # the load touching the ground ends it
+        lim[LIM_GROUND], lim[LIM_LOAD_VZ] = 1.0, -1.0
         self.lim = lim
         self.hi = observation_bounds(config)
         self.c = flc_parameters(self.params, config.flc_gains, config.dt)
@@ -111,6 +117,10 @@ class EnvBatch:
         self.act = np.zeros((n, 4))
         self.skip = np.zeros(n, dtype=np.uint8)
         self.scr = np.zeros((n, NSCR))
+        self._act, ast = actuator_arrays(config.actuators, self._p0, config.dt)
+        self._ast0 = ast
+        self.ast = np.tile(ast, (n, 1))
+        self._still = WindField(None, 1.0, config.dt)  # a row's steady wind is in its plant array
         self.obs = np.zeros((n, NOBS), dtype=np.float32)
         self.rew = np.zeros(n)
         self.status = np.full(n, -1, dtype=np.int64)
@@ -177,6 +187,7 @@ class EnvBatch:
         self.goal[i, :3] = goal
         self.goal[i, 3] = 0.0
         self.cs[i] = 0.0
+        self.ast[i] = self._ast0
         self.t[i] = 0.0
         self.steps[i] = 0
         self.status[i] = -1
@@ -210,7 +221,8 @@ class EnvBatch:
     def advance(self) -> None:
         """Every row not marked in ``skip`` flies one action; obs, rew, status updated."""
         self._kernel(self.g, self.lim, self.hi, self.c, self.x, self.p, self.cs, self.fail_t, self.t,
-                     self.goal, self.act, self.skip, self.scr, self.obs, self.rew, self.status)  # fmt: skip
+                     self.goal, self.act, self.skip, self.scr, self.obs, self.rew, self.status, self._act,
+                     self.ast, self._still.params, self._still.table)  # fmt: skip
         self.steps += self.skip == 0
 
 

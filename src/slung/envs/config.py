@@ -12,6 +12,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, field_validator, model_validator
 
 from slung.control.flc import FLCGains
+from slung.plant.actuators import ActuatorsSpec
 
 __all__ = ["ACTIONS", "TASKS", "EnvConfig", "Randomization", "config_error"]
 
@@ -108,6 +109,7 @@ class EnvConfig(BaseModel):
             "reward exp(-c) per action"
         ),
     )
+    actuators: ActuatorsSpec | None = Field(None, description="rotor speed lag and limits (docs/sensing.md)")
     terminal_penalty: Real = Field(10.0, ge=0, description="subtracted from the reward on termination")
     att_max: Real = Field(math.radians(80.0), gt=0, lt=math.pi / 2, description="roll/pitch limit [rad]")
     cable_max: Real = Field(math.radians(85.0), gt=0, lt=math.pi / 2, description="load angle limit [rad]")

@@ -2,9 +2,9 @@
 
 Every environment is a row of flat float64 arrays (state, plant parameters, FLC state, rotor
 failure times, goal, action, scratch). One call advances every row not marked ``skip`` by one
-agent action: ``substeps`` RK4 steps of the plant (``simulation.loop.rk4_step``, the engine's
-own integrator and mixer), the action turned into rotor thrusts at every step, the limits
-checked after each; then the observation and the reward. :func:`step_envs` runs the rows in
+agent action: ``substeps`` flight steps (``simulation.step.flight_step``: the engine's own
+mixer, actuators, RK4 and ground rules), the action turned into a command at every step; then
+the observation and the reward. :func:`step_envs` runs the rows in
 parallel threads (``prange``), :func:`step_env` is the same body in one thread (a single env).
 Nothing allocates inside; ``NUMBA_DISABLE_JIT=1`` runs the same code.
 """
@@ -16,11 +16,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from slung.control.base import NAUX
 from slung.control.flc import flc_step
+from slung.layout import Layout
 from slung.plant import layout as ix
-from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
-from slung.simulation.loop import check_limits, rk4_step
+from slung.simulation.step import NSTEP, STEP_SCRATCH, flight_step
 from slung.status import SimStatus
+from slung.trajectory.segments import NREF
 
 __all__ = [
     "ACTION_MODES",
@@ -36,18 +38,27 @@ __all__ = [
 
 ACTION_MODES = {"residual": 0, "rates": 1, "thrusts": 2}
 
-# configuration array g
-(G_MODE, G_NSUB, G_DT, G_RES_A, G_RES_YAW, G_RATE_RP, G_RATE_Y, G_KW) = range(8)
-(G_IXX, G_IYY, G_IZZ, G_W0, G_W1, G_W2, G_W3, G_PEN, G_ARENA) = range(8, 17)
-NG = 17
-G = ("mode", "substeps", "dt", "residual_acc", "residual_yaw", "rate_rp", "rate_yaw", "rate_gain",
-     "Ixx", "Iyy", "Izz", "w_pos", "w_swing", "w_swing_rate", "w_action", "terminal_penalty",
-     "arena")  # fmt: skip
+CONFIG = Layout("env config", [
+    ("mode", 1, "-"), ("substeps", 1, "-"), ("dt", 1, "s"), ("residual_acc", 1, "m/s^2"),
+    ("residual_yaw", 1, "rad"), ("rate_rp", 1, "rad/s"), ("rate_yaw", 1, "rad/s"), ("rate_gain", 1, "rad/s"),
+    ("Ixx", 1, "kg m^2"), ("Iyy", 1, "kg m^2"), ("Izz", 1, "kg m^2"),
+    ("w_pos", 1, "1/m"), ("w_swing", 1, "1/rad"), ("w_swing_rate", 1, "s/rad"), ("w_action", 1, "-"),
+    ("terminal_penalty", 1, "-"), ("arena", 1, "m"),
+])  # fmt: skip
+"""The configuration array g shared by every row."""
+G = CONFIG.field_names
+(G_MODE, G_NSUB, G_DT, G_RES_A, G_RES_YAW, G_RATE_RP, G_RATE_Y, G_KW) = CONFIG.at(*G[:8])
+(G_IXX, G_IYY, G_IZZ, G_W0, G_W1, G_W2, G_W3, G_PEN, G_ARENA) = CONFIG.at(*G[8:])
+NG = CONFIG.size
 
-# scratch row layout
-_XN, _K1, _K2, _K3, _K4, _XT = 0, 16, 32, 48, 64, 80
-_REF, _CMD, _AUX, _THR, _U, _FAILED, _KIN = 96, 108, 112, 132, 136, 140, 144
-NSCR = 150
+SCRATCH = Layout("env scratch", [
+    ("step", NSTEP, "-"),  # the flight step's own (simulation.step.STEP_SCRATCH)
+    ("ref", NREF, "-"), ("cmd", 4, "-"), ("aux", NAUX, "-"), ("thr", 4, "N"),
+])  # fmt: skip
+"""One row's scratch."""
+_STEP, _REF, _CMD, _AUX, _THR = SCRATCH.at("step", "ref", "cmd", "aux", "thr")
+_FAILED = _STEP + STEP_SCRATCH.at("failed")
+NSCR = SCRATCH.size
 
 OBS_NAMES = (
     "ex", "ey", "ez", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r",
@@ -58,7 +69,6 @@ wrapped to (-pi, pi]), body rates [rad/s], inertial load angles [rad] and their 
 1.0 for a failed rotor."""
 NOBS = 20
 
-_CRASHED = int(SimStatus.CRASHED)
 _LOST = int(SimStatus.TRACKING_LOST)
 
 
@@ -93,50 +103,41 @@ def _observe(x: np.ndarray, goal: np.ndarray, failed: np.ndarray, hi: np.ndarray
 @njit(cache=True, error_model="numpy")
 def _command(
     g: np.ndarray, c: np.ndarray, p: np.ndarray, cs: np.ndarray, t: float, x: np.ndarray,
-    a: np.ndarray, mode: int, ref: np.ndarray, cmd: np.ndarray, aux: np.ndarray, thr: np.ndarray,
-    failed: np.ndarray, u: np.ndarray,
+    a: np.ndarray, mode: int, ref: np.ndarray, cmd: np.ndarray, aux: np.ndarray,
 ) -> None:  # fmt: skip
-    """The rotor thrusts ``thr`` and plant inputs ``u`` for action a at state x (``ref``: the
-    residual mode's reference, filled once per action)."""
+    """The command for action a at state x: rotor thrusts [N] (mode 2) or (u, tau) for the
+    mixer (``ref``: the residual mode's reference, filled once per action)."""
     if mode == 2:  # the four rotor thrusts, [-1, 1] -> [T_lo, T_max]
         for j in range(4):
             lo = p[ix.P_TLO + j]
-            thr[j] = 0.0 if failed[j] != 0.0 else lo + 0.5 * (a[j] + 1.0) * (p[ix.P_TMAX] - lo)
-    else:
-        if mode == 0:  # residual on the FLC's outer loop
-            flc_step(c, cs, t, x, ref, cmd, aux)
-        else:  # collective thrust [0, 4 T_max] and body rates through a rate loop
-            wp = g[G_RATE_RP] * a[1]
-            wq = g[G_RATE_RP] * a[2]
-            wr = g[G_RATE_Y] * a[3]
-            ixx, iyy, izz, kw = g[G_IXX], g[G_IYY], g[G_IZZ], g[G_KW]
-            pp, qq, rr = x[ix.P], x[ix.Q], x[ix.R]
-            cmd[0] = 0.5 * (a[0] + 1.0) * 4.0 * p[ix.P_TMAX]
-            cmd[1] = ixx * kw * (wp - pp) + (izz - iyy) * qq * rr  # + w x (J w)
-            cmd[2] = iyy * kw * (wq - qq) + (ixx - izz) * pp * rr
-            cmd[3] = izz * kw * (wr - rr) + (iyy - ixx) * pp * qq
-        unmix_into(p, cmd, failed, thr)
-    mix_into(p, thr, u)
+            cmd[j] = lo + 0.5 * (a[j] + 1.0) * (p[ix.P_TMAX] - lo)
+    elif mode == 0:  # residual on the FLC's outer loop
+        flc_step(c, cs, t, x, ref, cmd, aux)
+    else:  # collective thrust [0, 4 T_max] and body rates through a rate loop
+        wp = g[G_RATE_RP] * a[1]
+        wq = g[G_RATE_RP] * a[2]
+        wr = g[G_RATE_Y] * a[3]
+        ixx, iyy, izz, kw = g[G_IXX], g[G_IYY], g[G_IZZ], g[G_KW]
+        pp, qq, rr = x[ix.P], x[ix.Q], x[ix.R]
+        cmd[0] = 0.5 * (a[0] + 1.0) * 4.0 * p[ix.P_TMAX]
+        cmd[1] = ixx * kw * (wp - pp) + (izz - iyy) * qq * rr  # + w x (J w)
+        cmd[2] = iyy * kw * (wq - qq) + (ixx - izz) * pp * rr
+        cmd[3] = izz * kw * (wr - rr) + (iyy - ixx) * pp * qq
 
 
 @njit(cache=True, error_model="numpy")
 def _advance_row(
     g: np.ndarray, lim: np.ndarray, hi: np.ndarray, c: np.ndarray, x: np.ndarray, p: np.ndarray,
     cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, i: int, goal: np.ndarray, a: np.ndarray,
-    s: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray,
+    s: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray, act: np.ndarray,
+    ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray,
 ) -> None:  # fmt: skip
-    """One action of row i: substeps RK4 steps, then its observation, reward and status."""
+    """One action of row i: substeps flight steps (``simulation.step``), then its observation,
+    reward and status."""
     dt = g[G_DT]
     mode = int(g[G_MODE])
-    xn, k1, k2, k3, k4 = (
-        s[_XN : _XN + 16],
-        s[_K1 : _K1 + 16],
-        s[_K2 : _K2 + 16],
-        s[_K3 : _K3 + 16],
-        s[_K4 : _K4 + 16],
-    )
-    xt, kin, ref, cmd = s[_XT : _XT + 16], s[_KIN : _KIN + 6], s[_REF : _REF + 12], s[_CMD : _CMD + 4]
-    aux, thr, u, failed = s[_AUX : _AUX + 20], s[_THR : _THR + 4], s[_U : _U + 4], s[_FAILED : _FAILED + 4]
+    ref, cmd, aux = s[_REF : _REF + NREF], s[_CMD : _CMD + 4], s[_AUX : _AUX + NAUX]
+    step_s = s[_STEP : _STEP + NSTEP]
     if mode == 0:  # the residual's reference: a hold at the goal plus the action's accelerations
         ref[0] = goal[0]
         ref[1] = goal[1]
@@ -151,26 +152,18 @@ def _advance_row(
     code = -1
     for _ in range(int(g[G_NSUB])):
         ti = t[i]
-        for j in range(4):
-            failed[j] = 1.0 if ti >= fail_t[j] else 0.0
-        _command(g, c, p, cs, ti, x, a, mode, ref, cmd, aux, thr, failed, u)
-        h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
-        for j in range(ix.NX):
-            x[j] = xn[j]
+        _command(g, c, p, cs, ti, x, a, mode, ref, cmd, aux)
+        code, _clipped = flight_step(p, lim, act, ast, fail_t, wind, wind_table, ti, dt, cmd, mode == 2, x,
+                                     goal[2], step_s)  # fmt: skip
         t[i] = ti + dt
-        if x[ix.Z] <= 0.0:
-            code = _CRASHED
-        else:
-            code = check_limits(x, p, lim, kin)
-            if code < 0:
-                e2 = (goal[0] - x[ix.X]) ** 2 + (goal[1] - x[ix.Y]) ** 2 + (goal[2] - x[ix.Z]) ** 2
-                if e2 > g[G_ARENA] * g[G_ARENA]:
-                    code = _LOST
+        if code < 0:
+            e2 = (goal[0] - x[ix.X]) ** 2 + (goal[1] - x[ix.Y]) ** 2 + (goal[2] - x[ix.Z]) ** 2
+            if e2 > g[G_ARENA] * g[G_ARENA]:
+                code = _LOST
         if code >= 0:
             break
     status[i] = code
-    _observe(x, goal, failed, hi, obs)
+    _observe(x, goal, s[_FAILED : _FAILED + 4], hi, obs)
     e = math.sqrt((goal[0] - x[ix.X]) ** 2 + (goal[1] - x[ix.Y]) ** 2 + (goal[2] - x[ix.Z]) ** 2)
     sw = math.sqrt(x[ix.PHIL] ** 2 + x[ix.THETAL] ** 2)
     dsw = math.sqrt(x[ix.DPHIL] ** 2 + x[ix.DTHETAL] ** 2)
@@ -183,28 +176,32 @@ def _advance_row(
 @njit(cache=True, parallel=True, error_model="numpy")
 def step_envs(
     g: np.ndarray, lim: np.ndarray, hi: np.ndarray, c: np.ndarray, x: np.ndarray, p: np.ndarray,
-    cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, goal: np.ndarray, act: np.ndarray,
+    cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, goal: np.ndarray, a: np.ndarray,
     skip: np.ndarray, scr: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray,
+    act: np.ndarray, ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray,
 ) -> None:  # fmt: skip
-    """Advance every row i with skip[i] == 0 by one action, rows in parallel threads."""
+    """Advance every row i with skip[i] == 0 by one action a[i], rows in parallel threads (act,
+    ast[i]: the actuators' parameters and row i's state; wind, wind_table: ``wind.field``'s,
+    still air with W_VARY = 0: a row's steady wind is in its plant array)."""
     for i in prange(x.shape[0]):
         if skip[i] == 0:
-            _advance_row(g, lim, hi, c, x[i], p[i], cs[i], fail_t[i], t, i, goal[i], act[i], scr[i],
-                         obs[i], rew, status)  # fmt: skip
+            _advance_row(g, lim, hi, c, x[i], p[i], cs[i], fail_t[i], t, i, goal[i], a[i], scr[i],
+                         obs[i], rew, status, act, ast[i], wind, wind_table)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
 def step_env(
     g: np.ndarray, lim: np.ndarray, hi: np.ndarray, c: np.ndarray, x: np.ndarray, p: np.ndarray,
-    cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, goal: np.ndarray, act: np.ndarray,
+    cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, goal: np.ndarray, a: np.ndarray,
     skip: np.ndarray, scr: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray,
+    act: np.ndarray, ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray,
 ) -> None:  # fmt: skip
     """:func:`step_envs` in this thread (a single env: no thread pool to wake; numba caches a
     function once, so the two are separate definitions)."""
     for i in range(x.shape[0]):
         if skip[i] == 0:
-            _advance_row(g, lim, hi, c, x[i], p[i], cs[i], fail_t[i], t, i, goal[i], act[i], scr[i],
-                         obs[i], rew, status)  # fmt: skip
+            _advance_row(g, lim, hi, c, x[i], p[i], cs[i], fail_t[i], t, i, goal[i], a[i], scr[i],
+                         obs[i], rew, status, act, ast[i], wind, wind_table)  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")

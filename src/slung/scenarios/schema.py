@@ -20,6 +20,8 @@ from slung.control.antiswing import AntiSwingSpec
 from slung.control.hover import HoverSpec
 from slung.control.registry import SPECS
 from slung.params import Params, ParamsError, format_validation_error
+from slung.plant.actuators import ActuatorsSpec
+from slung.sensing.spec import EstimatorSpec, SensorsSpec
 from slung.trajectory import Reference, eight, hold, route, square
 from slung.wind import WindSpec
 
@@ -229,6 +231,11 @@ class Scenario(BaseModel):
     limits: Limits = Field(default_factory=Limits)
     antiswing: AntiSwingSpec = Field(default_factory=AntiSwingSpec)
     wind: WindSpec | None = Field(None, description="steady air, gusts, turbulence (docs/wind.md)")
+    actuators: ActuatorsSpec | None = Field(None, description="rotor speed lag and limits (docs/sensing.md)")
+    sensors: SensorsSpec | None = Field(None, description="IMU, position fix, encoder (docs/sensing.md)")
+    estimator: EstimatorSpec = Field(
+        default_factory=EstimatorSpec, description="truth or EKF (docs/sensing.md)"
+    )
     report: ReportSpec = Field(default_factory=ReportSpec)
 
     @model_validator(mode="after")
@@ -239,6 +246,11 @@ class Scenario(BaseModel):
             ratio = getattr(self, name) / self.dt
             if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
                 raise ValueError(f"{name} must be a whole multiple of dt = {self.dt} s")
+        if self.actuators is not None:
+            ratio = self.actuators.latency / self.dt
+            if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0):
+                raise ValueError(f"actuators.latency must be a whole number of steps dt = {self.dt} s")
+        self._check_sensing()
         self.controller.check_rotor_failure(self.rotor_failure)
         self.controller.check_timing(self.control_period)
         if self.antiswing.enabled and not self.params.load_attached:
@@ -256,6 +268,48 @@ class Scenario(BaseModel):
         if getattr(self.trajectory, "plan", "vehicle") == "load":
             self._check_load_plan(nominal)
         return self
+
+    def _check_sensing(self) -> None:
+        """Sensors need the EKF (the truth would ignore them), the EKF a position fix; every
+        rate and latency is a whole number of steps."""
+        sens, est = self.sensors, self.estimator
+        if sens is not None and sens.any and est.kind == "truth":
+            on = [n for n in ("imu", "position", "encoder") if getattr(sens, n) is not None]
+            raise ValueError(
+                f"sensors.{on[0]}: enabled, but estimator.kind = 'truth' feeds the controller the true "
+                "state and would ignore it; set [estimator] kind = 'ekf' (or remove the sensor)"
+            )
+        if est.kind == "ekf" and (sens is None or sens.position is None):
+            raise ValueError(
+                "estimator.kind = 'ekf' needs a position source: add [sensors.position] "
+                "(kind = 'mocap' or 'gnss')"
+            )
+        if sens is not None and sens.encoder is not None and not self.params.load_attached:
+            raise ValueError(
+                "sensors.encoder: no load is attached (params.load_attached), nothing to measure"
+            )
+
+        def whole(seconds: float, what: str) -> None:
+            n = seconds / self.dt
+            if abs(n - round(n)) > 1e-9 * max(n, 1.0) or (what.endswith("rate") and round(n) < 1):
+                raise ValueError(
+                    f"{what}: must give a whole number of steps dt = {self.dt} s (got {seconds:g} s)"
+                )
+
+        if est.kind == "ekf":
+            whole(est.period, "estimator.period")
+        if sens is None:
+            return
+        if sens.imu is not None:
+            whole(1.0 / sens.imu.rate, "sensors.imu.rate")
+            whole(sens.imu.latency, "sensors.imu.latency")
+        if sens.position is not None:
+            rate, *_, latency = sens.position.resolved()
+            whole(1.0 / rate, "sensors.position.rate")
+            whole(latency, "sensors.position.latency")
+        if sens.encoder is not None:
+            whole(1.0 / sens.encoder.rate, "sensors.encoder.rate")
+            whole(sens.encoder.latency, "sensors.encoder.latency")
 
     def _check_load_plan(self, nominal: Params) -> None:
         """A load path needs a load, gravity, a hook on the body z axis and a vehicle that

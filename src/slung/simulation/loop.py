@@ -18,7 +18,6 @@ vehicle reaching z <= 0 has landed if |vz| <= land_vz, horizontal speed <= land_
 
 from __future__ import annotations
 
-import math
 import types
 from collections.abc import Callable
 from typing import NamedTuple
@@ -28,12 +27,23 @@ from numba import njit
 
 from slung.control.antiswing import A_ON, A_SHAPER, shape_input, shape_reference
 from slung.control.dispatch import controller_step
+from slung.layout import Layout
 from slung.plant import layout as ix
-from slung.plant.coupled import deriv_h, load_force_into, load_height, load_kinematics
-from slung.plant.rotors import CLIP_TOL, mix_into, net_rotor_momentum, unmix_into
+from slung.plant.actuators import AS_OMEGA
+from slung.plant.coupled import deriv_h, load_force_into
+from slung.plant.rotors import CLIP_TOL, net_rotor_momentum
+from slung.sensing.ekf import E_ON, NE, X_P, X_XH, ekf_correct, ekf_predict
+from slung.sensing.sensors import sense
+from slung.simulation.step import (
+    LIM_TRACK,
+    LIMITS,
+    apply_inputs,
+    check_limits,
+    integrate,
+    rk4_step,
+)
 from slung.status import SimStatus
 from slung.trajectory.segments import NREF, evaluate_into
-from slung.wind.field import W_VARY, write_wind
 
 __all__ = [
     "ES",
@@ -53,34 +63,30 @@ __all__ = [
     "run_loop",
 ]
 
-# limits array
-LIM_ATT, LIM_CABLE, LIM_VZ, LIM_VH, LIM_TILT, LIM_BOUND, LIM_GROUND, LIM_LOAD_VZ, LIM_TRACK = range(9)
-LIM = ("att_max", "cable_max", "land_vz", "land_vh", "land_tilt", "bound", "ground", "load_set_down_vz",
-       "track_max")  # fmt: skip
+LIM = LIMITS.field_names
+"""Names of the limits array's entries (``simulation.step.LIMITS``)."""
 
-# engine state (persists between calls of the loop): step, samples logged, ground contact,
-# status, done; then counters in steps: steps with the command not delivered (saturated), the
-# current and the longest run of such steps, the current and the longest run of steps with the
-# position error above track_max, steps with a working rotor at a thrust limit
-ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = range(5)
-ES_SAT_N, ES_SAT_RUN, ES_SAT_MAX, ES_TRK_RUN, ES_TRK_MAX, ES_LIM_N = range(5, 11)
-ES = ("k", "n_logged", "on_ground", "status", "done", "sat_steps", "sat_run", "sat_longest",
-      "track_run", "track_longest", "at_limit_steps")  # fmt: skip
-NES = 11
+ENGINE = Layout("engine state", [
+    ("k", 1, "steps"), ("n_logged", 1, "-"), ("on_ground", 1, "-"), ("status", 1, "-"), ("done", 1, "-"),
+    ("sat_steps", 1, "steps"),  # steps with the command not delivered (saturated)
+    ("sat_run", 1, "steps"), ("sat_longest", 1, "steps"),  # the current and the longest such run
+    ("track_run", 1, "steps"), ("track_longest", 1, "steps"),  # runs with the error above track_max
+    ("at_limit_steps", 1, "steps"),  # steps with a working rotor at a thrust limit
+    ("sensed", 1, "steps"),  # 1 + the last step whose measurements were taken (0: none yet)
+    ("h_rot", 1, "kg m^2/s"),  # the rotors' net momentum over the last step (the accelerometer's)
+])  # fmt: skip
+"""The engine's own memory (persists between calls of the loop) and its counters."""
+ES_K, ES_NLOG, ES_ON_GROUND, ES_STATUS, ES_DONE = ENGINE.at("k", "n_logged", "on_ground", "status", "done")
+ES_SAT_N, ES_SAT_RUN, ES_SAT_MAX, ES_TRK_RUN, ES_TRK_MAX, ES_LIM_N = ENGINE.at(
+    "sat_steps", "sat_run", "sat_longest", "track_run", "track_longest", "at_limit_steps"
+)
+ES_SENSED, ES_HROT = ENGINE.at("sensed", "h_rot")
+ES = ENGINE.field_names
+NES = ENGINE.size
 AT_LIMIT_TOL = CLIP_TOL
 """A thrust within this fraction of thrust_max of a limit counts as at the limit."""
 
 _COMPLETED = int(SimStatus.COMPLETED)
-_LANDED = int(SimStatus.LANDED)
-_CRASHED = int(SimStatus.CRASHED)
-_LOAD_GROUND = int(SimStatus.LOAD_GROUND_STRIKE)
-_DIVERGED = int(SimStatus.DIVERGED)
-_ATT = int(SimStatus.ATTITUDE_LIMIT)
-_CABLE = int(SimStatus.CABLE_LIMIT)
-_GROUNDED = int(SimStatus.GROUNDED)
-_SET_DOWN = int(SimStatus.LOAD_SET_DOWN)
-GROUNDED_REF_Z = 0.5
-"""A slow touchdown with the reference altitude above this [m] is GROUNDED, not LANDED."""
 
 
 class Model(NamedTuple):
@@ -90,10 +96,13 @@ class Model(NamedTuple):
     c: np.ndarray  # controller parameters (the controller's own layout)
     ref_table: np.ndarray  # reference segments (trajectory.segments)
     fail_time: np.ndarray  # (4,) failure time of each rotor [s], inf: never
-    lim: np.ndarray  # limits (LIM)
+    lim: np.ndarray  # limits (simulation.step.LIMITS)
     shaper: np.ndarray  # anti-swing parameters (control.antiswing)
     wind: np.ndarray  # wind parameters (wind.field)
     wind_table: np.ndarray  # (n, 3) gusts and turbulence on the run's step [m/s]
+    act: np.ndarray  # actuator parameters (plant.actuators.ACT_PARAMS; on = 0: ideal rotors)
+    sens: np.ndarray  # sensor parameters (sensing.sensors.SENSOR_PARAMS; all off: none)
+    est: np.ndarray  # estimator parameters (sensing.ekf.ESTIMATOR_PARAMS; on = 0: the truth)
 
 
 class Timing(NamedTuple):
@@ -111,11 +120,16 @@ class LoopState(NamedTuple):
 
     x: np.ndarray  # (16,) plant state
     cstate: np.ndarray  # controller state
-    es: np.ndarray  # engine state and counters (ES)
+    es: np.ndarray  # engine state and counters (ENGINE)
     cmd: np.ndarray  # (4,) command held since the last control sample
     aux: np.ndarray  # (NAUX,) controller signals
     shaper_state: np.ndarray  # anti-swing delay line
     cor: np.ndarray  # (4,) anti-swing corrections x, y, vx, vy
+    ast: np.ndarray  # actuator state (plant.actuators.ACT_STATE, then the latency ring)
+    ss: np.ndarray  # sensor state (sensing.sensors.SENSOR_STATE, then the delay rings)
+    meas: np.ndarray  # what the sensors delivered this step (sensing.sensors.MEAS)
+    xe: np.ndarray  # the estimator's state (sensing.ekf.ESTIMATOR_STATE, ...)
+    xh: np.ndarray  # (16,) what the controller is fed: the estimate (or a copy of nothing: truth)
 
 
 class Scratch(NamedTuple):
@@ -138,8 +152,19 @@ class Scratch(NamedTuple):
     kin: np.ndarray
 
 
+LOGS = Layout("log sample", [
+    ("t", 1, "s"), ("x", ix.NX, "-"), ("u", 4, "-"), ("T", 4, "N"), ("F", 3, "N"), ("ref", NREF, "-"),
+    ("aux", 1, "-"), ("cor", 2, "m"), ("wind", 6, "m/s"), ("omega", 4, "rad/s"),
+    ("xh", ix.NX, "-"), ("pdiag", NE, "-"),
+])  # fmt: skip
+"""What one logged sample holds, one field per ``Logs`` array (``aux``: the controller's
+signals, as many as it has; ``omega``: rotor speeds, with ``[actuators]`` only; ``xh``,
+``pdiag``: the estimate and its covariance's diagonal, with the EKF only)."""
+
+
 class Logs(NamedTuple):
-    """The logged samples: time, state, inputs, thrusts, load force, reference, signals, corrections."""
+    """The logged samples: time, state, inputs, thrusts, load force, reference, signals,
+    corrections, air, rotor speeds (units: ``Result``)."""
 
     t: np.ndarray
     x: np.ndarray
@@ -150,6 +175,9 @@ class Logs(NamedTuple):
     aux: np.ndarray
     cor: np.ndarray
     wind: np.ndarray  # air at the vehicle, then at the load [m/s]
+    omega: np.ndarray  # (n, 4) rotor speeds [rad/s], (n, 0) with ideal rotors
+    xh: np.ndarray  # (n, 16) the estimate, (n, 0) without an estimator
+    pdiag: np.ndarray  # (n, 22) its covariance's diagonal, (n, 0) without
 
 
 def new_scratch() -> Scratch:
@@ -158,51 +186,16 @@ def new_scratch() -> Scratch:
     return Scratch(*(np.zeros(n) for n in (nx, nx, nx, nx, nx, nx, nx, NREF, NREF, 4, 4, 4, 3, 6, 6)))
 
 
-def new_logs(n_log: int, n_aux: int) -> Logs:
-    """Zeroed logs for ``n_log`` samples and ``n_aux`` controller signals."""
+def new_logs(n_log: int, n_aux: int, rotors: bool = False, estimate: bool = False) -> Logs:
+    """Zeroed logs for ``n_log`` samples and ``n_aux`` controller signals (``rotors``: log the
+    rotor speeds; ``estimate``: the estimate and its covariance's diagonal)."""
+    f = LOGS.fields
     return Logs(
-        np.zeros(n_log), np.zeros((n_log, ix.NX)), np.zeros((n_log, 4)), np.zeros((n_log, 4)),
-        np.zeros((n_log, 3)), np.zeros((n_log, NREF)), np.zeros((n_log, n_aux)), np.zeros((n_log, 2)),
-        np.zeros((n_log, 6)),
+        np.zeros(n_log), *(np.zeros((n_log, f[n].width)) for n in ("x", "u", "T", "F", "ref")),
+        np.zeros((n_log, n_aux)), np.zeros((n_log, f["cor"].width)), np.zeros((n_log, f["wind"].width)),
+        np.zeros((n_log, 4 if rotors else 0)), np.zeros((n_log, ix.NX if estimate else 0)),
+        np.zeros((n_log, NE if estimate else 0)),
     )  # fmt: skip
-
-
-@njit(cache=True, error_model="numpy")
-def rk4_step(
-    x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, dt: float, xn: np.ndarray,
-    k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, xt: np.ndarray,
-) -> None:  # fmt: skip
-    """Classical RK4 over one step dt [s] with inputs (and p's disturbance) held: xn = x(t + dt);
-    k1..k4, xt scratch (16)."""
-    deriv_h(x, u, h_rot, p, k1)
-    for i in range(ix.NX):
-        xt[i] = x[i] + 0.5 * dt * k1[i]
-    deriv_h(xt, u, h_rot, p, k2)
-    for i in range(ix.NX):
-        xt[i] = x[i] + 0.5 * dt * k2[i]
-    deriv_h(xt, u, h_rot, p, k3)
-    for i in range(ix.NX):
-        xt[i] = x[i] + dt * k3[i]
-    deriv_h(xt, u, h_rot, p, k4)
-    for i in range(ix.NX):
-        xn[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-
-
-@njit(cache=True, error_model="numpy")
-def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> int:
-    """Status code of limit violations at state x, or -1 when all is well (kin: scratch of 6)."""
-    for i in range(ix.NX):
-        if not (abs(x[i]) <= lim[LIM_BOUND]):  # catches NaN
-            return _DIVERGED
-    if abs(x[ix.PHI]) > lim[LIM_ATT] or abs(x[ix.THETA]) > lim[LIM_ATT]:
-        return _ATT
-    if p[ix.P_LOAD] != 0.0:
-        if abs(x[ix.PHIL]) > lim[LIM_CABLE] or abs(x[ix.THETAL]) > lim[LIM_CABLE]:
-            return _CABLE
-        if lim[LIM_GROUND] != 0.0 and load_height(x, p) <= 0.0:
-            load_kinematics(x, p, kin)  # load position kin[0:3], velocity kin[3:6]
-            return _SET_DOWN if -kin[5] <= lim[LIM_LOAD_VZ] else _LOAD_GROUND
-    return -1
 
 
 def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop: int, k_end: int) -> None:
@@ -213,8 +206,10 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     sampled every ctrl_every steps; for kind < 0 the loop returns at the next control sample
     with es[ES_K] there (except at k_stop), so that the caller can set cmd and call again (it
     shapes the reference itself then). Before a compiled controller's sample the reference
-    passes through the anti-swing shaper (corrections in ``cor``). Logging every log_every steps
-    records the state at t_k and the inputs held over [t_k, t_k+1).
+    passes through the anti-swing shaper (corrections in ``cor``). Each step is the flight step
+    of ``simulation.step`` (its two halves, with the log between them): logging every log_every
+    steps records the state at t_k and the inputs held over [t_k, t_k+1). The loop itself only
+    orchestrates: reference, controller sample, flight step, counters, log.
     """
     x = st.x
     es = st.es
@@ -224,34 +219,37 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     lim = m.lim
     ref = s.ref
     ref_c = s.ref_c
-    xn = s.xn
     thrusts = s.thrusts
     u = s.u
-    failed = s.failed
-    k1 = s.k1
-    k2 = s.k2
-    k3 = s.k3
-    k4 = s.k4
-    xt = s.xt
     kin = s.kin
+    failed = s.failed
+    xn, k1, k2, k3, k4, xt = s.xn, s.k1, s.k2, s.k3, s.k4, s.xt
+    act, ast, fail_time, wind, wind_table = m.act, st.ast, m.fail_time, m.wind, m.wind_table
     c = m.c
     cstate = st.cstate
     ref_table = m.ref_table
-    fail_time = m.fail_time
     shaper = m.shaper
     shaper_state = st.shaper_state
     cor = st.cor
-    wind = m.wind
-    wind_table = m.wind_table
     kind = tm.kind
     dt = tm.dt
     n_steps = tm.n_steps
     ctrl_every = tm.ctrl_every
     log_every = tm.log_every
     tol = AT_LIMIT_TOL * p[ix.P_TMAX]
+    sens, est, ss, meas, xe, xh = m.sens, m.est, st.ss, st.meas, st.xe, st.xh
+    estimating = est[E_ON] != 0.0
+    xc = xh if estimating else x  # what the controller and the anti-swing are fed
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
+        if estimating and es[ES_SENSED] != k + 1:  # measure, then correct the estimate
+            es[ES_SENSED] = k + 1
+            deriv_h(x, u, es[ES_HROT], p, s.xd)  # the acceleration under the inputs held now
+            sense(sens, ss, meas, k, x, s.xd, p)
+            ekf_correct(est, xe, sens, meas, k)
+            for i in range(ix.NX):
+                xh[i] = xe[X_XH + i]
         evaluate_into(ref_table, t, ref)
         if shaper[A_SHAPER] != 0.0:  # an input shaper: the shaped route is the run's reference
             shape_input(shaper, ref_table, t, ref, ref_c, cor)
@@ -262,30 +260,24 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                 if shaper[A_ON] != 0.0 and shaper[A_SHAPER] == 0.0:  # the feedback: shape a copy
                     for i in range(NREF):
                         ref_c[i] = ref[i]
-                    shape_reference(shaper, shaper_state, x, ref_c, cor)
-                    _STEP(kind, c, cstate, t, x, ref_c, cmd, aux)
+                    shape_reference(shaper, shaper_state, xc, ref_c, cor)
+                    _STEP(kind, c, cstate, t, xc, ref_c, cmd, aux)
                 else:
-                    _STEP(kind, c, cstate, t, x, ref, cmd, aux)
-        for i in range(4):
-            failed[i] = 1.0 if t >= fail_time[i] else 0.0
-        if unmix_into(p, cmd, failed, thrusts) != 0:  # thrust limits, yaw first, failed rotors
+                    _STEP(kind, c, cstate, t, xc, ref, cmd, aux)
+        clipped, h_rot = apply_inputs(p, act, ast, fail_time, wind, wind_table, t, dt, cmd, False, x,
+                                      thrusts, u, failed, kin)  # fmt: skip
+        if clipped != 0:  # thrust limits, yaw first, failed rotors
             es[ES_SAT_N] += 1.0
             es[ES_SAT_RUN] += 1.0
             es[ES_SAT_MAX] = max(es[ES_SAT_MAX], es[ES_SAT_RUN])
         else:
             es[ES_SAT_RUN] = 0.0
         for i in range(4):
-            if failed[i] == 0.0 and (thrusts[i] >= p[ix.P_TMAX] - tol or thrusts[i] <= p[ix.P_TLO + i] + tol):
+            if s.failed[i] == 0.0 and (
+                thrusts[i] >= p[ix.P_TMAX] - tol or thrusts[i] <= p[ix.P_TLO + i] + tol
+            ):
                 es[ES_LIM_N] += 1.0
                 break
-        mix_into(p, thrusts, u)
-        if wind[W_VARY] != 0.0:  # gusts, turbulence: the air at the vehicle and at the load now
-            if p[ix.P_LOAD] != 0.0:
-                load_kinematics(x, p, kin)
-            else:
-                for i in range(3):
-                    kin[i] = x[i]
-            write_wind(wind, wind_table, t, x, kin, p)
         # tracking against the nominal reference (not the anti-swing's shaped one)
         e2 = (x[ix.X] - ref[0]) ** 2 + (x[ix.Y] - ref[1]) ** 2 + (x[ix.Z] - ref[2]) ** 2
         if e2 > lim[LIM_TRACK] * lim[LIM_TRACK]:
@@ -296,30 +288,11 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         if k % log_every == 0:
             _log(int(es[ES_NLOG]), t, st, s, p, logs)
             es[ES_NLOG] += 1.0
-        h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
+        if estimating:
+            es[ES_HROT] = h_rot
+            ekf_predict(est, xe, act, cmd, False)
+        status = integrate(p, lim, x, u, h_rot, dt, es, ES_ON_GROUND, ref[2], xn, k1, k2, k3, k4, xt, kin)
         k += 1
-        status = -1
-        if es[ES_ON_GROUND] != 0.0:
-            if xn[ix.Z] > 0.0:  # lift-off
-                es[ES_ON_GROUND] = 0.0
-                for i in range(ix.NX):
-                    x[i] = xn[i]
-            else:  # keep resting: position and attitude held, no motion
-                for i in range(ix.VX, ix.R + 1):
-                    x[i] = 0.0
-        else:
-            if lim[LIM_GROUND] != 0.0 and xn[ix.Z] <= 0.0:
-                vh = math.sqrt(xn[ix.VX] ** 2 + xn[ix.VY] ** 2)
-                tilt = math.acos(max(-1.0, min(1.0, math.cos(xn[ix.PHI]) * math.cos(xn[ix.THETA]))))
-                slow = -xn[ix.VZ] <= lim[LIM_VZ] and vh <= lim[LIM_VH]
-                status = _LANDED if slow and tilt <= lim[LIM_TILT] else _CRASHED
-                if status == _LANDED and ref[2] > GROUNDED_REF_Z:
-                    status = _GROUNDED
-            for i in range(ix.NX):
-                x[i] = xn[i]
-            if status < 0:
-                status = check_limits(x, p, lim, kin)
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)
             es[ES_DONE] = 1.0
@@ -368,6 +341,12 @@ def _log(j: int, t: float, st: LoopState, s: Scratch, p: np.ndarray, logs: Logs)
         logs.F[j, i] = s.fl[i]
     for i in range(6):
         logs.wind[j, i] = p[ix.P_DIST + i]
+    for i in range(logs.omega.shape[1]):
+        logs.omega[j, i] = st.ast[AS_OMEGA + i]
+    for i in range(logs.xh.shape[1]):
+        logs.xh[j, i] = st.xh[i]
+    for i in range(logs.pdiag.shape[1]):
+        logs.pdiag[j, i] = st.xe[X_P + i * NE + i]
 
 
 @njit(cache=True, error_model="numpy")

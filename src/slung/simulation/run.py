@@ -21,9 +21,12 @@ from slung.control.base import NAUX, Controller
 from slung.control.compiled import CompiledController
 from slung.control.registry import kind_of
 from slung.plant import layout as ix
+from slung.plant.actuators import actuator_arrays
 from slung.plant.load import to_hook_angles
 from slung.plant.model import load_positions, params_array, with_disturbance
 from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
+from slung.sensing.ekf import E_ON, NE, X_XH, estimator_arrays
+from slung.sensing.sensors import NMEAS, S_ENC_LAT, S_IMU_LAT, S_POS_LAT, sensor_arrays
 from slung.simulation.loop import (
     ES_DONE,
     ES_K,
@@ -47,6 +50,7 @@ from slung.simulation.loop import (
 )
 from slung.simulation.metrics import compute_metrics
 from slung.simulation.result import UNITS, Result
+from slung.simulation.step import LIMITS
 from slung.simulation.swing_mode import fit_swing_mode, release_scenario
 from slung.status import SimStatus
 from slung.trajectory import REF_NAMES, Reference
@@ -112,7 +116,10 @@ def build_reference(sc: Scenario) -> Reference:
     return ref
 
 
-LOG_FLOATS = 1 + ix.NX + 4 + 4 + 3 + 12 + NAUX + 2 + 6
+ESTIMATE_UNITS = {**ix.STATE.units, "b_gx": "rad/s", "b_gy": "rad/s", "b_gz": "rad/s",
+                  "b_ax": "m/s^2", "b_ay": "m/s^2", "b_az": "m/s^2"}  # fmt: skip
+"""The EKF's 22 states and their units (the plant's 16, then the IMU's biases)."""
+LOG_FLOATS = 1 + ix.NX + 4 + 4 + 3 + 12 + NAUX + 2 + 6 + 4 + ix.NX + NE
 """float64 values logged per sample (time, state, inputs, thrusts, load force, reference,
 controller outputs, anti-swing corrections, air at the vehicle and the load)."""
 
@@ -185,13 +192,14 @@ class Prepared:
         return self.state.es[ES_DONE] != 0.0
 
 
+def _latency_steps(sens: np.ndarray) -> int:
+    """The longest latency of the sensors, in steps (the estimator keeps that much history)."""
+    return int(max(sens[S_IMU_LAT], sens[S_POS_LAT], sens[S_ENC_LAT]))
+
+
 def _limits_array(lim: Limits) -> np.ndarray:
-    return np.array(
-        [
-            lim.att_max, lim.cable_max, lim.land_vz, lim.land_vh, lim.land_tilt, lim.bound,
-            1.0 if lim.ground else 0.0, lim.load_set_down_vz, lim.track_max,
-        ]
-    )  # fmt: skip
+    """The limits array (``simulation.step.LIMITS``: its fields are Limits' names)."""
+    return np.array([float(getattr(lim, name)) for name in LIMITS.field_names])
 
 
 def prepare(
@@ -228,16 +236,26 @@ def prepare(
     wind = WindField(sc.wind, sc.duration, dt, margin=(sc.params.L + 1.0) / floor + 1.0)
     if wind.on:  # the air at t = 0, at vehicle and load; gusts and turbulence the loop writes each step
         p = with_disturbance(p, wind=wind.at(0.0)[0])
+    act, ast = actuator_arrays(sc.actuators, p, dt)
+    sens, ss = sensor_arrays(sc.sensors, dt)
+    est, xe = estimator_arrays(
+        sc.estimator, params_array(sc.nominal_params), x, ast, sens, _latency_steps(sens), dt
+    )
     model = Model(
         p, c, np.ascontiguousarray(ref.table, dtype=float), fail_time, _limits_array(sc.limits),
-        shaper.parameters(), wind.params, np.ascontiguousarray(wind.table),
+        shaper.parameters(), wind.params, np.ascontiguousarray(wind.table), act, sens, est,
     )  # fmt: skip
     timing = Timing(max(kind, 0) if compiled else -1, dt, n_steps, round(sc.control_period / dt), log_every)
     es = np.zeros(NES)
     es[ES_ON_GROUND] = 1.0 if (sc.limits.ground and x[ix.Z] <= 0.0) else 0.0
     cstate = np.ascontiguousarray(ctrl.init(sc.nominal_params), dtype=float)
-    state = LoopState(x, cstate, es, np.zeros(4), np.zeros(NAUX), shaper.init(), np.zeros(4))
-    return Prepared(sc, ctrl, ref, model, timing, state, new_scratch(), new_logs(n_log, NAUX))
+    xh = xe[X_XH : X_XH + ix.NX].copy() if est[E_ON] != 0.0 else np.zeros(ix.NX)
+    state = LoopState(
+        x, cstate, es, np.zeros(4), np.zeros(NAUX), shaper.init(), np.zeros(4), ast, ss, np.zeros(NMEAS),
+        xe, xh,
+    )  # fmt: skip
+    logs = new_logs(n_log, NAUX, rotors=sc.actuators is not None, estimate=est[E_ON] != 0.0)
+    return Prepared(sc, ctrl, ref, model, timing, state, new_scratch(), logs)
 
 
 def identify_swing_mode(sc: Scenario) -> tuple[float, float]:
@@ -276,14 +294,18 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         return prep
     ref_now = np.empty(12)
     cstate = st.cstate
+    # the loop stops at each control sample after the measurements and the estimate there
+    # (k_stop = -1: the first call only measures at t = 0)
+    run_loop(m, tm, st, s, logs, -1, tm.n_steps)
     while es[ES_DONE] == 0.0:
         k = int(es[ES_K])
         t = k * tm.dt
         evaluate_into(m.ref_table, t, ref_now)
         if m.shaper[A_SHAPER] != 0.0:
             shape_input(m.shaper, m.ref_table, t, ref_now, np.empty(12), st.cor)
-        shape_reference(m.shaper, st.shaper_state, st.x, ref_now, st.cor)
-        cstate, cmd = _checked(ctrl.step(cstate, t, st.x.copy(), ref_now.copy()), t)
+        xc = st.xh if m.est[E_ON] != 0.0 else st.x
+        shape_reference(m.shaper, st.shaper_state, xc, ref_now, st.cor)
+        cstate, cmd = _checked(ctrl.step(cstate, t, xc.copy(), ref_now.copy()), t)
         st.cmd[:] = cmd
         run_loop(m, tm, st, s, logs, k, tm.n_steps)
         if progress is not None:
@@ -381,7 +403,9 @@ def _to_result(
     counters: dict[str, float],
     load_plan: Reference | None = None,
 ) -> Result:
-    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log, wind_log = (a[:n] for a in logs)
+    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log, wind_log, omega_log, xh_log, pd_log = (
+        a[:n] for a in logs
+    )
     data: dict[str, np.ndarray] = {}
     for i, name in enumerate(ix.STATE_NAMES):
         data[name] = x_log[:, i]
@@ -391,13 +415,22 @@ def _to_result(
         data[f"T{i + 1}"] = T_log[:, i]
     for i, name in enumerate(("Fx", "Fy", "Fz")):
         data[name] = F_log[:, i]
+    for i in range(omega_log.shape[1]):
+        data[f"omega{i + 1}"] = omega_log[:, i]
+    units = dict(UNITS)
+    if xh_log.shape[1]:  # the estimate and its covariance's diagonal (as standard deviations)
+        for i, name in enumerate(ix.STATE_NAMES):
+            data[f"{name}_est"] = xh_log[:, i]
+            units[f"{name}_est"] = ix.STATE.units[name]
+        for i, (name, unit) in enumerate(ESTIMATE_UNITS.items()):
+            data[f"{name}_sd"] = np.sqrt(np.maximum(pd_log[:, i], 0.0))
+            units[f"{name}_sd"] = unit
     if sc.params.load_attached:
         hook = to_hook_angles(x_log)
         for i, name in enumerate(("phiL_H", "thetaL_H", "dphiL_H", "dthetaL_H")):
             data[name] = hook[:, i]
     for i, name in enumerate(REF_NAMES):
         data[name] = ref_log[:, i]
-    units = dict(UNITS)
     for i, (name, unit) in enumerate(signals.items()):
         data[name] = aux_log[:, i]
         units[name] = unit

@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
+from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.wind.spec import WindSpec
 from slung.wind.turbulence import SEVERITY_W20, scales, turbulence_series
@@ -26,8 +27,22 @@ __all__ = ["NW", "W_VARY", "WindField", "wind_into", "write_wind"]
 
 # parameter array: on, time-varying, table start [s], table step [s], airspeed V [m/s],
 # mean-wind direction (3), steady air velocity (3)
-W_ON, W_VARY, W_T0, W_DT, W_V, W_DIR, W_STEADY = 0, 1, 2, 3, 4, 5, 8
-NW = 11
+WIND_PARAMS = Layout(
+    "wind params",
+    [
+        ("on", 1, "-"),  # flag
+        ("vary", 1, "-"),  # flag: gusts or turbulence, from the table
+        ("t0", 1, "s"),  # the table's start
+        ("dt", 1, "s"),  # the table's step
+        ("airspeed", 1, "m/s"),  # V of the frozen field
+        ("direction", 3, "-"),  # unit vector of the mean wind (0 with none)
+        ("steady", 3, "m/s"),  # steady air velocity, world frame
+    ],
+)
+W_ON, W_VARY, W_T0, W_DT, W_V, W_DIR, W_STEADY = WIND_PARAMS.at(
+    "on", "vary", "t0", "dt", "airspeed", "direction", "steady"
+)
+NW = WIND_PARAMS.size
 
 
 class WindField:
