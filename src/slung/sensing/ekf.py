@@ -104,11 +104,12 @@ _ANGLES = (ix.PHI, ix.THETA, ix.PSI, ix.PHIL, ix.THETAL)
 
 def estimator_arrays(
     spec: EstimatorSpec, p_est: np.ndarray, x0: np.ndarray, ast0: np.ndarray, sp: np.ndarray,
-    latency_steps: int, dt: float, seed: int = 4,
+    latency_steps: int, dt: float,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """(parameters, state) of the estimator: ``p_est`` its plant array, x0 the true initial
     state (the estimate starts there plus an error drawn from the initial covariance, seeded),
-    ast0 the actuators' initial state, sp the sensors' parameters (their noises set R)."""
+    ast0 the actuators' initial state, sp the sensors' parameters (their noises set R).
+    The initial error is drawn with ``spec.seed``."""
     if spec.kind != "ekf":
         return np.zeros(NEP), np.zeros(X_HIST)
     every = round(spec.period / dt)
@@ -127,7 +128,7 @@ def estimator_arrays(
     if sp[S_IMU_ON] == 0.0:  # no IMU: the biases are not part of anything, keep them still
         sig[E_BG:] = 1e-9
     rng = np.zeros(RNG_WIDTH)
-    seed_stream(seed, rng)
+    seed_stream(spec.seed, rng)
     xh = np.zeros(NE)
     xh[: ix.NX] = x0
     for i in range(NE):

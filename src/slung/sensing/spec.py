@@ -104,7 +104,7 @@ class EstimatorSpec(BaseModel):
         0.02, ge=0, description="process noise on the body rates [rad/s^2/sqrt(Hz)]"
     )
     swing_process: float = Field(
-        0.1, ge=0, description="process noise on the load's swing [rad/s^2/sqrt(Hz)]"
+        0.001, ge=0, description="process noise on the load's swing [rad/s^2/sqrt(Hz)]"
     )
     initial_sigma: tuple[float, float, float, float, float, float] = Field(
         (0.01, 0.05, math.radians(1.0), 0.05, math.radians(1.0), 0.05),
@@ -112,6 +112,9 @@ class EstimatorSpec(BaseModel):
             "initial std of position [m], velocity [m/s], attitude [rad], rates [rad/s], load angles "
             "[rad], load rates [rad/s]"
         ),
+    )
+    seed: int = Field(
+        4, ge=0, description="seed of the initial estimate's error (drawn from the initial std)"
     )
     bias_sigma: tuple[float, float] = Field(
         (0.005, 0.05), description="initial std of the gyroscope [rad/s] and accelerometer [m/s^2] biases"

@@ -169,18 +169,18 @@ def integrate(
         else:  # keep resting: position and attitude held, no motion
             for i in range(ix.VX, ix.R + 1):
                 x[i] = 0.0
-        return status
-    if lim[LIM_GROUND] != 0.0 and xn[ix.Z] <= 0.0:
-        vh = math.sqrt(xn[ix.VX] ** 2 + xn[ix.VY] ** 2)
-        tilt = math.acos(max(-1.0, min(1.0, math.cos(xn[ix.PHI]) * math.cos(xn[ix.THETA]))))
-        slow = -xn[ix.VZ] <= lim[LIM_VZ] and vh <= lim[LIM_VH]
-        status = _LANDED if slow and tilt <= lim[LIM_TILT] else _CRASHED
-        if status == _LANDED and ref_z > GROUNDED_REF_Z:
-            status = _GROUNDED
-    for i in range(ix.NX):
-        x[i] = xn[i]
-    if status < 0:
-        status = check_limits(x, p, lim, kin)
+    else:
+        if lim[LIM_GROUND] != 0.0 and xn[ix.Z] <= 0.0:
+            vh = math.sqrt(xn[ix.VX] ** 2 + xn[ix.VY] ** 2)
+            tilt = math.acos(max(-1.0, min(1.0, math.cos(xn[ix.PHI]) * math.cos(xn[ix.THETA]))))
+            slow = -xn[ix.VZ] <= lim[LIM_VZ] and vh <= lim[LIM_VH]
+            status = _LANDED if slow and tilt <= lim[LIM_TILT] else _CRASHED
+            if status == _LANDED and ref_z > GROUNDED_REF_Z:
+                status = _GROUNDED
+        for i in range(ix.NX):
+            x[i] = xn[i]
+        if status < 0:
+            status = check_limits(x, p, lim, kin)
     return status
 
 
