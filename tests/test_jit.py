@@ -59,6 +59,14 @@ SCRIPT = textwrap.dedent(
                     "gust": [{"start": 0.1, "duration": 0.2, "amplitude": [0.0, 1.0, 0.0]}]}
     rr = slung.simulate(Scenario.from_dict(data))
     runs["wind"] = np.stack([rr[n] for n in ("x", "y", "phiL", "wind_x", "wind_L_y", "u")])
+    data = load("square-flc-load").model_dump()
+    data.update(duration=0.3, log_period=0.001)
+    data["actuators"] = {"tau_motor": 0.03, "latency": 0.002}
+    data["sensors"] = {"imu": {"gyro_bias": (0.01, 0.0, 0.0)}, "position": {"latency": 0.003},
+                       "encoder": {"latency": 0.001}}
+    data["estimator"] = {"kind": "ekf"}
+    rr = slung.simulate(Scenario.from_dict(data))
+    runs["real"] = np.stack([rr[n] for n in ("x", "phi", "phiL", "x_est", "phiL_est", "p_sd", "omega1", "u")])
     from slung.envs.vector import SlungLoadVectorEnv
 
     envs = []
@@ -70,7 +78,7 @@ SCRIPT = textwrap.dedent(
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
              env=runs["env"],
              status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"],
-             relaxed=runs["relaxed"], wind=runs["wind"], shaper=runs["shaper"])
+             relaxed=runs["relaxed"], wind=runs["wind"], shaper=runs["shaper"], real=runs["real"])
     """
 )
 
@@ -85,7 +93,7 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper", "env"):
+    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper", "env", "real"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics

@@ -46,7 +46,7 @@ from slung.plant.actuators import actuator_arrays
 from slung.plant.model import params_array
 from slung.scenarios.schema import Limits
 from slung.simulation.loop import LIM
-from slung.simulation.step import LIM_ATT, LIM_BOUND, LIM_CABLE, LIM_GROUND, LIM_LOAD_VZ
+from slung.simulation.step import LIM_ATT, LIM_BOUND, LIM_CABLE
 from slung.wind import WindField
 
 __all__ = ["OPTIONS", "EnvBatch", "observation_bounds"]
@@ -98,11 +98,10 @@ class EnvBatch:
         g[G_PEN] = config.terminal_penalty
         g[G_ARENA] = config.arena
         self.g = g
-        # the engine's ground rules with the scenario defaults (a touchdown ends the episode:
-        # LANDED, GROUNDED or CRASHED); the load touching the ground ends it as a strike
+        # the engine's ground rules with the scenario defaults: a touchdown of the vehicle
+        # (LANDED, GROUNDED, CRASHED) or of the load (LOAD_SET_DOWN, LOAD_GROUND_STRIKE) ends it
         lim = np.array([float(getattr(Limits(), name)) for name in LIM])
         lim[LIM_ATT], lim[LIM_CABLE], lim[LIM_BOUND] = config.att_max, config.cable_max, _STATE_BOUND
-        lim[LIM_GROUND], lim[LIM_LOAD_VZ] = 1.0, -1.0
         self.lim = lim
         self.hi = observation_bounds(config)
         self.c = flc_parameters(self.params, config.flc_gains, config.dt)
