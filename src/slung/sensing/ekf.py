@@ -38,6 +38,7 @@ from slung.sensing.sensors import (
     M_ENC_AGE,
     M_ENC_NEW,
     M_GYRO,
+    M_IMU_AGE,
     M_IMU_NEW,
     M_POS,
     M_POS_AGE,
@@ -80,6 +81,7 @@ ESTIMATOR_STATE = Layout("estimator state", [
     ("xh", NE, "-"),  # the estimate
     ("P", NE * NE, "-"),  # its covariance, row-major
     ("gsum", 3, "rad/s"), ("asum", 3, "m/s^2"), ("n_imu", 1, "-"),  # IMU samples since the last update
+    ("gpred", 3, "rad/s"), ("apred", 3, "m/s^2"),  # and what the estimate predicted for each
     ("pos", 9, "-"), ("pos_k", 1, "steps"), ("pos_pending", 1, "-"),  # the last fix, when taken
     ("enc", 2, "rad"), ("enc_k", 1, "steps"), ("enc_pending", 1, "-"),
     ("u", 4, "-"), ("h_rot", 1, "kg m^2/s"),  # the inputs it believes are held
@@ -97,9 +99,15 @@ of the actuators' state follow it."""
 (X_U, X_HROT, X_THR, X_F, X_PHI, X_TMP, X_HACC, X_H, X_PHT, X_XP, X_D0, X_D1) = ESTIMATOR_STATE.at(
     "u", "h_rot", "thr", "F", "Phi", "tmp", "Hacc", "h", "pht", "xp", "d0", "d1"
 )
+X_GPRED, X_APRED = ESTIMATOR_STATE.at("gpred", "apred")
 X_XN, X_K1, X_K2, X_K3, X_K4, X_XT, X_ZERO = ESTIMATOR_STATE.at("xn", "k1", "k2", "k3", "k4", "xt", "zero")
 X_HIST = ESTIMATOR_STATE.size
 _ANGLES = (ix.PHI, ix.THETA, ix.PSI, ix.PHIL, ix.THETAL)
+# the smallest measurement variances the filter assumes (a tenth of the default sensors' std per
+# sample): noiseless or nearly noiseless sensors (noise_scale -> 0) would otherwise make the
+# covariance collapse and the sequential updates overshoot. gyro 0.03 rad/s, accelerometer
+# 0.12 m/s^2, position 5e-5 m, velocity 5e-4 m/s, angles 1e-4 rad
+R_FLOOR_GYRO, R_FLOOR_ACC, R_FLOOR_POS, R_FLOOR_VEL, R_FLOOR_ANG = 9e-4, 1.44e-2, 2.5e-9, 2.5e-7, 1e-8
 
 
 def estimator_arrays(
@@ -305,10 +313,20 @@ def ekf_correct(ep: np.ndarray, es: np.ndarray, sp: np.ndarray, meas: np.ndarray
     hist = X_HIST + ix.NX * (k % n_hist)
     for i in range(ix.NX):  # the estimate at t_k, for samples that arrive late
         es[hist + i] = es[X_XH + i]
-    if meas[M_IMU_NEW] != 0.0:
+    if meas[M_IMU_NEW] != 0.0:  # the sample, and what the estimate then says it should read
+        p = ep[E_P : E_P + ix.NP]
+        old = X_HIST + ix.NX * ((k - int(meas[M_IMU_AGE])) % n_hist)
+        xo = es[old : old + ix.NX]
+        d0 = es[X_D0 : X_D0 + ix.NX]
+        deriv_h(xo, es[X_U : X_U + 4], es[X_HROT], p, d0)  # the inputs held then (no latency: now)
+        f0, f1, f2 = specific_force(xo, d0, p[ix.P_G])
         for i in range(3):
             es[X_GSUM + i] += meas[M_GYRO + i]
             es[X_ASUM + i] += meas[M_ACC + i]
+            es[X_GPRED + i] += xo[ix.P + i]
+        es[X_APRED] += f0
+        es[X_APRED + 1] += f1
+        es[X_APRED + 2] += f2
         es[X_NIMU] += 1.0
     if meas[M_POS_NEW] != 0.0:
         for i in range(9):
@@ -328,41 +346,39 @@ def ekf_correct(ep: np.ndarray, es: np.ndarray, sp: np.ndarray, meas: np.ndarray
     pht = es[X_PHT : X_PHT + NE]
     xh = es[X_XH : X_XH + NE]
     n = es[X_NIMU]
-    if n > 0.0:
+    if n > 0.0:  # the samples' mean against the mean of the predictions (no averaging lag)
         rg = sp[S_GYRO_SD] ** 2 / n
         ra = sp[S_ACC_SD] ** 2 / n
         for i in range(3):
-            y = es[X_GSUM + i] / n - (xh[ix.P + i] + xh[E_BG + i])
-            _select_update(es, ix.P + i, E_BG + i, y, max(rg, 1e-12))
-        p = ep[E_P : E_P + ix.NP]
-        d0 = es[X_D0 : X_D0 + ix.NX]
+            y = (es[X_GSUM + i] - es[X_GPRED + i]) / n - xh[E_BG + i]
+            _select_update(es, ix.P + i, E_BG + i, y, max(rg, R_FLOOR_GYRO))
         Hacc = es[X_HACC : X_HACC + 3 * NB]
-        for i in range(3):  # the predicted reading at the current estimate, relinearised each row
-            deriv_h(es[X_XH : X_XH + ix.NX], es[X_U : X_U + 4], es[X_HROT], p, d0)
-            f = specific_force(es[X_XH : X_XH + ix.NX], d0, p[ix.P_G])
-            y = es[X_ASUM + i] / n - (f[i] + xh[E_BA + i])
+        for i in range(3):
+            y = (es[X_ASUM + i] - es[X_APRED + i]) / n - xh[E_BA + i]
             for j in range(NE):
                 h[j] = 0.0
             for j in range(NB):
                 h[j] = Hacc[i * NB + j]
             h[E_BA + i] = 1.0
-            _scalar_update(es, h, y, max(ra, 1e-12), pht)
+            _scalar_update(es, h, y, max(ra, R_FLOOR_ACC), pht)
         for i in range(3):
             es[X_GSUM + i] = 0.0
             es[X_ASUM + i] = 0.0
+            es[X_GPRED + i] = 0.0
+            es[X_APRED + i] = 0.0
         es[X_NIMU] = 0.0
     if es[X_POSP] != 0.0 and sp[S_POS_ON] != 0.0:
         old = X_HIST + ix.NX * (int(es[X_POSK]) % n_hist)  # the estimate when the fix was taken
         for i in range(3):
             y = es[X_POS + i] - es[old + ix.X + i]
-            _select_update(es, ix.X + i, -1, y, max(sp[S_POS_SD] ** 2, 1e-14))
+            _select_update(es, ix.X + i, -1, y, max(sp[S_POS_SD] ** 2, R_FLOOR_POS))
         for i in range(3):
             y = es[X_POS + 3 + i] - es[old + ix.VX + i]
-            _select_update(es, ix.VX + i, -1, y, max(sp[S_VEL_SD] ** 2, 1e-14))
+            _select_update(es, ix.VX + i, -1, y, max(sp[S_VEL_SD] ** 2, R_FLOOR_VEL))
         if sp[S_ATT_SD] > 0.0:
             for i in range(3):
                 y = _wrap(es[X_POS + 6 + i] - es[old + ix.PHI + i])
-                _select_update(es, ix.PHI + i, -1, y, sp[S_ATT_SD] ** 2)
+                _select_update(es, ix.PHI + i, -1, y, max(sp[S_ATT_SD] ** 2, R_FLOOR_ANG))
         es[X_POSP] = 0.0
     if es[X_ENCP] != 0.0 and sp[S_ENC_ON] != 0.0:
         old = X_HIST + ix.NX * (int(es[X_ENCK]) % n_hist)
@@ -380,7 +396,7 @@ def ekf_correct(ep: np.ndarray, es: np.ndarray, sp: np.ndarray, meas: np.ndarray
             a1, b1 = hook_angles(xp)
             Hacc[j] = (a1 - a0) / hj
             Hacc[NB + j] = (b1 - b0) / hj
-        r = max(sp[S_ENC_SD] ** 2, 1e-14)
+        r = max(sp[S_ENC_SD] ** 2, R_FLOOR_ANG)
         for row, z, z0 in ((0, es[X_ENC], a0), (1, es[X_ENC + 1], b0)):
             for j in range(NE):
                 h[j] = 0.0

@@ -81,6 +81,7 @@ def sensor_arrays(spec: SensorsSpec | None, dt: float) -> tuple[np.ndarray, np.n
         return sp, np.zeros(NSS)
     ring = NSS
     lat = [0, 0, 0]
+    k = spec.noise_scale
     if spec.imu is not None:
         imu = spec.imu
         every = _steps(1.0 / imu.rate, dt, "sensors.imu.rate: its period")
@@ -99,14 +100,15 @@ def sensor_arrays(spec: SensorsSpec | None, dt: float) -> tuple[np.ndarray, np.n
         every = _steps(1.0 / rate, dt, "sensors.position.rate: its period")
         lat[1] = _steps(latency, dt, "sensors.position.latency")
         sp[S_POS_ON], sp[S_POS_EVERY], sp[S_POS_LAT] = 1.0, every, lat[1]
-        sp[S_POS_SD], sp[S_VEL_SD], sp[S_ATT_SD] = pos_sd, vel_sd, att_sd
+        sp[S_POS_SD], sp[S_VEL_SD] = k * pos_sd, k * vel_sd
+        sp[S_ATT_SD] = k * att_sd if k > 0.0 else (1e-9 if att_sd > 0.0 else 0.0)  # still measured
     sp[S_POS_RING] = ring
     ring += (lat[1] + 1) * POS_SLOT
     if spec.encoder is not None:
         enc = spec.encoder
         every = _steps(1.0 / enc.rate, dt, "sensors.encoder.rate: its period")
         lat[2] = _steps(enc.latency, dt, "sensors.encoder.latency")
-        sp[S_ENC_ON], sp[S_ENC_EVERY], sp[S_ENC_LAT], sp[S_ENC_SD] = 1.0, every, lat[2], enc.noise
+        sp[S_ENC_ON], sp[S_ENC_EVERY], sp[S_ENC_LAT], sp[S_ENC_SD] = 1.0, every, lat[2], k * enc.noise
     sp[S_ENC_RING] = ring
     ring += (lat[2] + 1) * ENC_SLOT
     ss = np.zeros(ring)

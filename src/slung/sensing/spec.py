@@ -54,7 +54,7 @@ class PositionSpec(BaseModel):
     position_noise: float | None = Field(None, ge=0, description="std per fix [m] (mocap 5e-4, gnss 0.02)")
     velocity_noise: float | None = Field(None, ge=0, description="std per fix [m/s] (mocap 5e-3, gnss 0.05)")
     attitude_noise: float | None = Field(
-        None, ge=0, description="std of roll, pitch, yaw per fix [rad] (mocap 0.1 deg; 0: not measured)"
+        None, ge=0, description="std of roll, pitch, yaw per fix [rad] (mocap 0.1 deg; 0: not used)"
     )
     latency: float | None = Field(None, ge=0, description="delay [s], whole steps (mocap 0, gnss 0.05)")
     seed: int = Field(2, ge=0, description="seed of the fix's noise")
@@ -83,6 +83,9 @@ class SensorsSpec(BaseModel):
     imu: IMUSpec | None = Field(None, description="gyroscope and accelerometer")
     position: PositionSpec | None = Field(None, description="motion capture or GNSS")
     encoder: EncoderSpec | None = Field(None, description="cable-angle encoder at the hook")
+    noise_scale: float = Field(
+        1.0, ge=0, description="multiplies every sensor's noise and bias walk (0: noiseless sensors)"
+    )
 
     @property
     def any(self) -> bool:
