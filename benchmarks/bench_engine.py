@@ -97,6 +97,16 @@ def flc_scenario():
     return Scenario.from_dict(data)
 
 
+def real_scenario(**stages):
+    """square-flc-load-real (60 s): rotors with a 30 ms lag, IMU at 1 kHz, motion capture and the
+    hook encoder at 100 Hz, the EKF; ``stages`` replace its tables (e.g. ``sensors=...``)."""
+    from slung.scenarios.schema import Scenario, load
+
+    data = load("square-flc-load-real").model_dump()
+    data.update(duration=60.0, **stages)
+    return Scenario.from_dict(data)
+
+
 def nn_scenario(outer: bool):
     """The NN-FLC on the square with the load, 60 s: the thesis network, or (``outer``) the
     product network with the outer 11-10-2 network."""
@@ -143,6 +153,13 @@ def main() -> None:
         total, marginal = marginal_us_per_step(slung, sc)
         print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step  "
               f"({total * 60:.1f} ms for 60 s, {total * 1e-3:.2e} s wall per simulated s)")  # fmt: skip
+    real = real_scenario()
+    lag_only = real_scenario(sensors=None, estimator={"kind": "truth"})
+    for label, sc in (("FLC, square, rotor lag only", lag_only),
+                      ("FLC, square, every stage real", real)):  # fmt: skip
+        total, marginal = marginal_us_per_step(slung, sc)
+        print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step  "
+              f"({1e3 / marginal:,.0f}x real time)")  # fmt: skip
     for label, sc in (("FLC, load with drag, still air", still),
                       ("  same, moderate turbulence + gust", turbulent)):  # fmt: skip
         total, marginal = marginal_us_per_step(slung, sc)

@@ -211,3 +211,29 @@ def test_no_two_fields_of_any_layout_overlap_and_every_logged_signal_has_a_unit(
     ds = slung.simulate(_square(2.0, **REAL)).dataset
     missing = [v for v in ds.data_vars if not ds[v].attrs.get("units")]
     assert not missing, missing
+
+
+def test_the_env_observes_the_estimate_when_the_ekf_is_on():
+    """With sensors and the EKF the env's observation is the estimate: close to the truth, not
+    equal to it; Gymnasium's own checker still passes."""
+    from gymnasium.utils.env_checker import check_env
+
+    from slung.envs.env import SlungLoadEnv
+    from slung.envs.kernel import OBS_NAMES
+
+    real = {"actuators": {"tau_motor": 0.03}, "sensors": {"imu": {}, "position": {}, "encoder": {}},
+            "estimator": {"kind": "ekf"}}  # fmt: skip
+    env = SlungLoadEnv(task="hover", action="residual", **real)
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=5)
+    diffs = []
+    for k in range(100):
+        obs, _, terminated, truncated, _ = env.step(np.zeros(4))
+        assert not (terminated or truncated)
+        goal = np.array([0.0, 0.0, env.config.altitude])
+        true_e = goal - env.state[:3]
+        diffs.append(np.abs(obs[:3] - true_e).max())
+        i = OBS_NAMES.index("phiL")
+        if k >= 50:  # past the start-up transient of the estimate (it starts 1 deg off)
+            assert abs(obs[i] - env.state[ix.PHIL]) < np.radians(0.5)
+    assert 1e-6 < max(diffs) < 0.01  # an estimate: within a cm, never the truth itself

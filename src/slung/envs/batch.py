@@ -36,6 +36,7 @@ from slung.envs.kernel import (
     NG,
     NOBS,
     NSCR,
+    SCRATCH,
     observe_envs,
     step_env,
     step_envs,
@@ -45,6 +46,8 @@ from slung.plant import layout as ix
 from slung.plant.actuators import actuator_arrays
 from slung.plant.model import params_array
 from slung.scenarios.schema import Limits
+from slung.sensing.ekf import E_ON, X_XH, estimator_arrays
+from slung.sensing.sensors import NMEAS, S_ENC_LAT, S_IMU_LAT, S_POS_LAT, sensor_arrays
 from slung.simulation.loop import LIM
 from slung.simulation.step import LIM_ATT, LIM_BOUND, LIM_CABLE
 from slung.wind import WindField
@@ -120,6 +123,17 @@ class EnvBatch:
         self._ast0 = ast
         self.ast = np.tile(ast, (n, 1))
         self._still = WindField(None, 1.0, config.dt)  # a row's steady wind is in its plant array
+        # sensors and the EKF (off: zero-width rows the kernel never reads)
+        self.sp, ss = sensor_arrays(config.sensors, config.dt)
+        lat = int(max(self.sp[S_IMU_LAT], self.sp[S_POS_LAT], self.sp[S_ENC_LAT]))
+        self._lat = lat
+        self.ep, xe = estimator_arrays(
+            config.estimator, self._p0, np.zeros(ix.NX), ast, self.sp, lat, config.dt
+        )
+        self.ss = np.tile(ss, (n, 1))
+        self.meas = np.zeros((n, NMEAS))
+        self.xe = np.tile(xe, (n, 1))
+        self.estimating = self.ep[E_ON] != 0.0
         self.obs = np.zeros((n, NOBS), dtype=np.float32)
         self.rew = np.zeros(n)
         self.status = np.full(n, -1, dtype=np.int64)
@@ -187,11 +201,35 @@ class EnvBatch:
         self.goal[i, 3] = 0.0
         self.cs[i] = 0.0
         self.ast[i] = self._ast0
+        self.scr[i] = 0.0  # nothing of the last episode (held inputs, ground contact) carries over
+        if self.estimating:  # fresh noise and a fresh initial error for every episode
+            sens = cfg.sensors
+            seeds = rng.integers(0, 2**31, 4)
+            sens = sens.model_copy(update={
+                name: getattr(sens, name).model_copy(update={"seed": int(sd)})
+                for name, sd in zip(("imu", "position", "encoder"), seeds[:3], strict=True)
+                if getattr(sens, name) is not None
+            })  # fmt: skip
+            _, self.ss[i] = sensor_arrays(sens, cfg.dt)
+            est = cfg.estimator.model_copy(update={"seed": int(seeds[3])})
+            _, self.xe[i] = estimator_arrays(est, self._p0, x, self._ast0, self.sp, self._lat, cfg.dt)
+            self.scr[i, SCRATCH.fields["xh"].offset : SCRATCH.fields["xh"].stop] = self.xe[
+                i, X_XH : X_XH + ix.NX
+            ]
+            self.scr[i, SCRATCH.fields["h_rot"].offset] = 0.0
+            self.meas[i] = 0.0
         self.t[i] = 0.0
         self.steps[i] = 0
         self.status[i] = -1
         self._rows[0] = i
-        observe_envs(self.x, self.goal, self.fail_t, self.t, self.hi, self._rows, self.obs)
+        seen = (
+            self.scr[:, SCRATCH.fields["xh"].offset : SCRATCH.fields["xh"].stop]
+            if self.estimating
+            else self.x
+        )
+        observe_envs(
+            np.ascontiguousarray(seen), self.goal, self.fail_t, self.t, self.hi, self._rows, self.obs
+        )
 
     def episode(self, i: int) -> dict[str, Any]:
         """What row i's episode drew: load mass [kg], cable [m], wind [m/s], failed rotor (0: none)
@@ -221,7 +259,8 @@ class EnvBatch:
         """Every row not marked in ``skip`` flies one action; obs, rew, status updated."""
         self._kernel(self.g, self.lim, self.hi, self.c, self.x, self.p, self.cs, self.fail_t, self.t,
                      self.goal, self.act, self.skip, self.scr, self.obs, self.rew, self.status, self._act,
-                     self.ast, self._still.params, self._still.table)  # fmt: skip
+                     self.ast, self._still.params, self._still.table, self.sp, self.ss, self.meas, self.ep,
+                     self.xe)  # fmt: skip
         self.steps += self.skip == 0
 
 

@@ -13,6 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, fiel
 
 from slung.control.flc import FLCGains
 from slung.plant.actuators import ActuatorsSpec
+from slung.sensing.spec import EstimatorSpec, SensorsSpec, check_sensing
 
 __all__ = ["ACTIONS", "TASKS", "EnvConfig", "Randomization", "config_error"]
 
@@ -110,6 +111,11 @@ class EnvConfig(BaseModel):
         ),
     )
     actuators: ActuatorsSpec | None = Field(None, description="rotor speed lag and limits (docs/sensing.md)")
+    sensors: SensorsSpec | None = Field(None, description="IMU, position fix, encoder (docs/sensing.md)")
+    estimator: EstimatorSpec = Field(
+        default_factory=EstimatorSpec,
+        description="what the observation holds: the truth or the EKF's estimate",
+    )
     terminal_penalty: Real = Field(10.0, ge=0, description="subtracted from the reward on termination")
     att_max: Real = Field(math.radians(80.0), gt=0, lt=math.pi / 2, description="roll/pitch limit [rad]")
     cable_max: Real = Field(math.radians(85.0), gt=0, lt=math.pi / 2, description="load angle limit [rad]")
@@ -129,6 +135,7 @@ class EnvConfig(BaseModel):
             raise ValueError("perturbation: offsets, velocities and angles must be >= 0")
         if self.perturbation[2] >= self.cable_max:
             raise ValueError("perturbation: the largest load angle must be below cable_max")
+        check_sensing(self.sensors, self.estimator, self.dt, True)
         return self
 
     @property

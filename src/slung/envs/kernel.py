@@ -20,6 +20,9 @@ from slung.control.base import NAUX
 from slung.control.flc import flc_step
 from slung.layout import Layout
 from slung.plant import layout as ix
+from slung.plant.coupled import deriv_h
+from slung.sensing.ekf import E_ON, X_XH, ekf_correct, ekf_predict
+from slung.sensing.sensors import sense
 from slung.simulation.step import NSTEP, STEP_SCRATCH, flight_step
 from slung.status import SimStatus
 from slung.trajectory.segments import NREF
@@ -54,10 +57,15 @@ NG = CONFIG.size
 SCRATCH = Layout("env scratch", [
     ("step", NSTEP, "-"),  # the flight step's own (simulation.step.STEP_SCRATCH)
     ("ref", NREF, "-"), ("cmd", 4, "-"), ("aux", NAUX, "-"), ("thr", 4, "N"),
+    ("xh", ix.NX, "-"),  # what the observation and the residual's FLC read: the estimate (EKF)
+    ("xd", ix.NX, "-"), ("h_rot", 1, "kg m^2/s"),  # the accelerometer's derivative, the last h_rot
 ])  # fmt: skip
 """One row's scratch."""
-_STEP, _REF, _CMD, _AUX, _THR = SCRATCH.at("step", "ref", "cmd", "aux", "thr")
+_STEP, _REF, _CMD, _AUX, _THR, _XH, _XD, _HR = SCRATCH.at(
+    "step", "ref", "cmd", "aux", "thr", "xh", "xd", "h_rot"
+)
 _FAILED = _STEP + STEP_SCRATCH.at("failed")
+_SU, _SHR = STEP_SCRATCH.at("u", "h_rot")  # in the flight step's own scratch
 NSCR = SCRATCH.size
 
 OBS_NAMES = (
@@ -130,10 +138,12 @@ def _advance_row(
     g: np.ndarray, lim: np.ndarray, hi: np.ndarray, c: np.ndarray, x: np.ndarray, p: np.ndarray,
     cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, i: int, goal: np.ndarray, a: np.ndarray,
     s: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray, act: np.ndarray,
-    ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray,
+    ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray, sp: np.ndarray, ss: np.ndarray,
+    meas: np.ndarray, ep: np.ndarray, xe: np.ndarray,
 ) -> None:  # fmt: skip
     """One action of row i: substeps flight steps (``simulation.step``), then its observation,
-    reward and status."""
+    reward and status. With the EKF (ep[E_ON] = 1) each step first measures and corrects the
+    estimate, which the command and the observation then read (the reward judges the truth)."""
     dt = g[G_DT]
     mode = int(g[G_MODE])
     ref, cmd, aux = s[_REF : _REF + NREF], s[_CMD : _CMD + 4], s[_AUX : _AUX + NAUX]
@@ -150,11 +160,24 @@ def _advance_row(
         ref[10] = g[G_RES_A] * a[2]
         ref[11] = 0.0
     code = -1
+    estimating = ep[E_ON] != 0.0
+    xh = s[_XH : _XH + ix.NX]
+    xc = xh if estimating else x
     for _ in range(int(g[G_NSUB])):
         ti = t[i]
-        _command(g, c, p, cs, ti, x, a, mode, ref, cmd, aux)
+        if estimating:
+            k = round(ti / dt)
+            deriv_h(x, step_s[_SU : _SU + 4], s[_HR], p, s[_XD : _XD + ix.NX])
+            sense(sp, ss, meas, k, x, s[_XD : _XD + ix.NX], p)
+            ekf_correct(ep, xe, sp, meas, k)
+            for j in range(ix.NX):
+                xh[j] = xe[X_XH + j]
+        _command(g, c, p, cs, ti, xc, a, mode, ref, cmd, aux)
         code, _clipped = flight_step(p, lim, act, ast, fail_t, wind, wind_table, ti, dt, cmd, mode == 2, x,
                                      goal[2], step_s)  # fmt: skip
+        if estimating:
+            s[_HR] = step_s[_SHR]
+            ekf_predict(ep, xe, act, cmd, mode == 2)
         t[i] = ti + dt
         if code < 0:
             e2 = (goal[0] - x[ix.X]) ** 2 + (goal[1] - x[ix.Y]) ** 2 + (goal[2] - x[ix.Z]) ** 2
@@ -163,7 +186,7 @@ def _advance_row(
         if code >= 0:
             break
     status[i] = code
-    _observe(x, goal, s[_FAILED : _FAILED + 4], hi, obs)
+    _observe(xc, goal, s[_FAILED : _FAILED + 4], hi, obs)
     e = math.sqrt((goal[0] - x[ix.X]) ** 2 + (goal[1] - x[ix.Y]) ** 2 + (goal[2] - x[ix.Z]) ** 2)
     sw = math.sqrt(x[ix.PHIL] ** 2 + x[ix.THETAL] ** 2)
     dsw = math.sqrt(x[ix.DPHIL] ** 2 + x[ix.DTHETAL] ** 2)
@@ -178,7 +201,8 @@ def step_envs(
     g: np.ndarray, lim: np.ndarray, hi: np.ndarray, c: np.ndarray, x: np.ndarray, p: np.ndarray,
     cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, goal: np.ndarray, a: np.ndarray,
     skip: np.ndarray, scr: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray,
-    act: np.ndarray, ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray,
+    act: np.ndarray, ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray, sp: np.ndarray,
+    ss: np.ndarray, meas: np.ndarray, ep: np.ndarray, xe: np.ndarray,
 ) -> None:  # fmt: skip
     """Advance every row i with skip[i] == 0 by one action a[i], rows in parallel threads (act,
     ast[i]: the actuators' parameters and row i's state; wind, wind_table: ``wind.field``'s,
@@ -186,7 +210,8 @@ def step_envs(
     for i in prange(x.shape[0]):
         if skip[i] == 0:
             _advance_row(g, lim, hi, c, x[i], p[i], cs[i], fail_t[i], t, i, goal[i], a[i], scr[i],
-                         obs[i], rew, status, act, ast[i], wind, wind_table)  # fmt: skip
+                         obs[i], rew, status, act, ast[i], wind, wind_table, sp, ss[i], meas[i], ep,
+                         xe[i])  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
@@ -194,14 +219,16 @@ def step_env(
     g: np.ndarray, lim: np.ndarray, hi: np.ndarray, c: np.ndarray, x: np.ndarray, p: np.ndarray,
     cs: np.ndarray, fail_t: np.ndarray, t: np.ndarray, goal: np.ndarray, a: np.ndarray,
     skip: np.ndarray, scr: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray,
-    act: np.ndarray, ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray,
+    act: np.ndarray, ast: np.ndarray, wind: np.ndarray, wind_table: np.ndarray, sp: np.ndarray,
+    ss: np.ndarray, meas: np.ndarray, ep: np.ndarray, xe: np.ndarray,
 ) -> None:  # fmt: skip
     """:func:`step_envs` in this thread (a single env: no thread pool to wake; numba caches a
     function once, so the two are separate definitions)."""
     for i in range(x.shape[0]):
         if skip[i] == 0:
             _advance_row(g, lim, hi, c, x[i], p[i], cs[i], fail_t[i], t, i, goal[i], a[i], scr[i],
-                         obs[i], rew, status, act, ast[i], wind, wind_table)  # fmt: skip
+                         obs[i], rew, status, act, ast[i], wind, wind_table, sp, ss[i], meas[i], ep,
+                         xe[i])  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")

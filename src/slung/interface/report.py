@@ -23,6 +23,7 @@ from slung.interface.plots import (
     save_comparisons,
     save_figures,
 )
+from slung.interface.real_sensing import real_section
 from slung.interface.report_animations import Animations
 from slung.interface.robustness import ROBUSTNESS_SWEEPS, robustness_tables, run_robustness
 from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
@@ -199,6 +200,7 @@ def results_markdown(
     others: list[str],
     robustness: str | None = None,
     nn: str | None = None,
+    real: str | None = None,
 ) -> str:
     """docs/results.md: the summary tables of ``slung reproduce``, one row per scenario."""
     head = "| scenario | " + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |\n"
@@ -229,6 +231,7 @@ def results_markdown(
         "## The thesis scenarios\n\n" + table(thesis) + "\n## Beyond the thesis\n\n" + table(others)
         + (f"\n## Robustness\n\n{ROBUSTNESS_INTRO}\n\n{robustness}" if robustness else "")
         + (f"\n## The NN-FLC: what the network learns\n\n{nn}" if nn else "")
+        + (f"\n## Real rotors and sensors\n\n{real}" if real else "")
     )  # fmt: skip
 
 
@@ -330,6 +333,9 @@ def _write_all(
         rob_html.append(f"<h3>{sweep_name}</h3><p>{html.escape(text)}</p>{tbl}")
         rob_figures += figs
     nn_md, nn_html, nn_figures = nn_section(out, lambda done, total: stage("the NN-FLC study", done, total))
+    real_md, real_html, real_figures = real_section(
+        out / "real", lambda done, total: stage("real rotors and sensors", done, total)
+    )
     summary = {}
     n_sections = len(names) + sum(
         1 for n in others if scenarios[n].wind is not None or scenarios[n].report.compare
@@ -358,7 +364,7 @@ def _write_all(
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
     _write(out / "metrics.json", json.dumps({"units": units, "scenarios": summary}, indent=2))
-    _write(out / "results.md", results_markdown(summary, names, others, "\n".join(rob_md), nn_md))
+    _write(out / "results.md", results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md))
 
     def table(rows: list[str]) -> str:
         head = "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in SUMMARY_COLUMNS)
@@ -412,6 +418,9 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 <section id="robustness"><h2>Robustness (beyond the thesis): the anti-swing methods</h2>
 <p>{html.escape(ROBUSTNESS_INTRO)}</p>{"".join(rob_html)}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in rob_figures)}
+</section>
+<section id="real"><h2>Real rotors and sensors (beyond the thesis)</h2>{real_html}
+{"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in real_figures)}
 </section>
 <section id="nn-learning"><h2>The NN-FLC: what the network learns (beyond the thesis)</h2>{nn_html}
 {"".join(f"<figure>{_img(p)}<figcaption>{nn_caption}</figcaption></figure>" for p in nn_figures)}

@@ -279,7 +279,7 @@ def load_drag(p: np.ndarray, vlx: float, vly: float, vlz: float) -> tuple[float,
     return kd * vlx, kd * vly, kd * vlz
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def load_height(x: np.ndarray, p: np.ndarray) -> float:
     """Height z_L of the load [m]: the third entry of :func:`load_kinematics`'s r_L, computed
     alone (it is checked every step: the third row of R needs no yaw)."""
@@ -290,7 +290,7 @@ def load_height(x: np.ndarray, p: np.ndarray) -> float:
     return x[ix.Z] + hook_z - p[ix.P_L] * math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def load_kinematics(x: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Load position r_L [m] and velocity v_L [m/s] in inertial axes: out[0:3], out[3:6].
 

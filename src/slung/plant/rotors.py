@@ -56,7 +56,7 @@ def mixer_matrix(l: float, d: float) -> np.ndarray:
     return gamma
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
     """cmd[:] = Gamma @ thrusts, with Gamma from the plant parameter array ``p``."""
     for i in range(4):
@@ -66,7 +66,7 @@ def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
         cmd[i] = s
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> int:
     """thrusts[:] = Gamma^-1 @ cmd within the limits [T_lo_i, thrust_max]; failed rotors give 0.
 
@@ -118,7 +118,7 @@ def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.n
     return clipped
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def net_rotor_momentum(p: np.ndarray, u: float, tau_p: float, tau_q: float, tau_r: float) -> float:
     """h = I_r sum_i s_i Omega_i [kg m^2/s] along +z_B, from the thrusts the inputs imply (U5).
 

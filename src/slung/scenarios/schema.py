@@ -21,7 +21,7 @@ from slung.control.hover import HoverSpec
 from slung.control.registry import SPECS
 from slung.params import Params, ParamsError, format_validation_error
 from slung.plant.actuators import ActuatorsSpec
-from slung.sensing.spec import EstimatorSpec, SensorsSpec
+from slung.sensing.spec import EstimatorSpec, SensorsSpec, check_sensing
 from slung.trajectory import Reference, eight, hold, route, square
 from slung.wind import WindSpec
 
@@ -270,46 +270,7 @@ class Scenario(BaseModel):
         return self
 
     def _check_sensing(self) -> None:
-        """Sensors need the EKF (the truth would ignore them), the EKF a position fix; every
-        rate and latency is a whole number of steps."""
-        sens, est = self.sensors, self.estimator
-        if sens is not None and sens.any and est.kind == "truth":
-            on = [n for n in ("imu", "position", "encoder") if getattr(sens, n) is not None]
-            raise ValueError(
-                f"sensors.{on[0]}: enabled, but estimator.kind = 'truth' feeds the controller the true "
-                "state and would ignore it; set [estimator] kind = 'ekf' (or remove the sensor)"
-            )
-        if est.kind == "ekf" and (sens is None or sens.position is None):
-            raise ValueError(
-                "estimator.kind = 'ekf' needs a position source: add [sensors.position] "
-                "(kind = 'mocap' or 'gnss')"
-            )
-        if sens is not None and sens.encoder is not None and not self.params.load_attached:
-            raise ValueError(
-                "sensors.encoder: no load is attached (params.load_attached), nothing to measure"
-            )
-
-        def whole(seconds: float, what: str) -> None:
-            n = seconds / self.dt
-            if abs(n - round(n)) > 1e-9 * max(n, 1.0) or (what.endswith("rate") and round(n) < 1):
-                raise ValueError(
-                    f"{what}: must give a whole number of steps dt = {self.dt} s (got {seconds:g} s)"
-                )
-
-        if est.kind == "ekf":
-            whole(est.period, "estimator.period")
-        if sens is None:
-            return
-        if sens.imu is not None:
-            whole(1.0 / sens.imu.rate, "sensors.imu.rate")
-            whole(sens.imu.latency, "sensors.imu.latency")
-        if sens.position is not None:
-            rate, *_, latency = sens.position.resolved()
-            whole(1.0 / rate, "sensors.position.rate")
-            whole(latency, "sensors.position.latency")
-        if sens.encoder is not None:
-            whole(1.0 / sens.encoder.rate, "sensors.encoder.rate")
-            whole(sens.encoder.latency, "sensors.encoder.latency")
+        check_sensing(self.sensors, self.estimator, self.dt, self.params.load_attached)
 
     def _check_load_plan(self, nominal: Params) -> None:
         """A load path needs a load, gravity, a hook on the body z axis and a vehicle that

@@ -14,7 +14,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["EncoderSpec", "EstimatorSpec", "IMUSpec", "PositionSpec", "SensorsSpec"]
+__all__ = ["EncoderSpec", "EstimatorSpec", "IMUSpec", "PositionSpec", "SensorsSpec", "check_sensing"]
 
 _STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 Vec3 = tuple[float, float, float]
@@ -129,3 +129,41 @@ class EstimatorSpec(BaseModel):
             if any(not s > 0.0 for s in getattr(self, name)):
                 raise ValueError(f"{name}: every entry must be > 0")
         return self
+
+
+def check_sensing(sens: SensorsSpec | None, est: EstimatorSpec, dt: float, load_attached: bool) -> None:
+    """Sensors need the EKF (the truth would ignore them), the EKF a position fix, an encoder a
+    load; every rate and latency is a whole number of steps dt [s]. Raises ValueError."""
+    if sens is not None and sens.any and est.kind == "truth":
+        on = [n for n in ("imu", "position", "encoder") if getattr(sens, n) is not None]
+        raise ValueError(
+            f"sensors.{on[0]}: enabled, but estimator.kind = 'truth' feeds the controller the true "
+            "state and would ignore it; set [estimator] kind = 'ekf' (or remove the sensor)"
+        )
+    if est.kind == "ekf" and (sens is None or sens.position is None):
+        raise ValueError(
+            "estimator.kind = 'ekf' needs a position source: add [sensors.position] "
+            "(kind = 'mocap' or 'gnss')"
+        )
+    if sens is not None and sens.encoder is not None and not load_attached:
+        raise ValueError("sensors.encoder: no load is attached (params.load_attached): nothing to measure")
+
+    def whole(seconds: float, what: str) -> None:
+        n = seconds / dt
+        if abs(n - round(n)) > 1e-9 * max(n, 1.0) or (what.endswith("rate") and round(n) < 1):
+            raise ValueError(f"{what}: must give a whole number of steps dt = {dt} s ({seconds:g} s)")
+
+    if est.kind == "ekf":
+        whole(est.period, "estimator.period")
+    if sens is None:
+        return
+    if sens.imu is not None:
+        whole(1.0 / sens.imu.rate, "sensors.imu.rate")
+        whole(sens.imu.latency, "sensors.imu.latency")
+    if sens.position is not None:
+        rate, *_, latency = sens.position.resolved()
+        whole(1.0 / rate, "sensors.position.rate")
+        whole(latency, "sensors.position.latency")
+    if sens.encoder is not None:
+        whole(1.0 / sens.encoder.rate, "sensors.encoder.rate")
+        whole(sens.encoder.latency, "sensors.encoder.latency")

@@ -29,6 +29,7 @@ from slung.control.antiswing import A_ON, A_SHAPER, shape_input, shape_reference
 from slung.control.dispatch import controller_step
 from slung.layout import Layout
 from slung.plant import layout as ix
+from slung.plant.actuators import A_ON as ACT_ON
 from slung.plant.actuators import AS_OMEGA
 from slung.plant.coupled import deriv_h, load_force_into
 from slung.plant.rotors import CLIP_TOL, net_rotor_momentum
@@ -37,13 +38,17 @@ from slung.sensing.sensors import sense
 from slung.simulation.step import (
     LIM_TRACK,
     LIMITS,
-    apply_inputs,
     check_limits,
-    integrate,
+    command_rotors,
+    disturb,
+    ideal_rotors,
+    lagged_rotors,
     rk4_step,
+    settle,
 )
 from slung.status import SimStatus
 from slung.trajectory.segments import NREF, evaluate_into
+from slung.wind.field import W_VARY
 
 __all__ = [
     "ES",
@@ -264,8 +269,13 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                     _STEP(kind, c, cstate, t, xc, ref_c, cmd, aux)
                 else:
                     _STEP(kind, c, cstate, t, xc, ref, cmd, aux)
-        clipped, h_rot = apply_inputs(p, act, ast, fail_time, wind, wind_table, t, dt, cmd, False, x,
-                                      thrusts, u, failed, kin)  # fmt: skip
+        clipped = command_rotors(p, fail_time, t, cmd, False, thrusts, failed)
+        if act[ACT_ON] != 0.0:  # the actuators' stage: rotor lag (or the ideal rotors)
+            h_rot = lagged_rotors(act, ast, p, dt, thrusts, failed, u)
+        else:
+            h_rot = ideal_rotors(p, thrusts, u)
+        if wind[W_VARY] != 0.0:  # the disturbance stage: gusts, turbulence at the vehicle and the load
+            disturb(wind, wind_table, t, x, p, kin)
         if clipped != 0:  # thrust limits, yaw first, failed rotors
             es[ES_SAT_N] += 1.0
             es[ES_SAT_RUN] += 1.0
@@ -291,7 +301,8 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         if estimating:
             es[ES_HROT] = h_rot
             ekf_predict(est, xe, act, cmd, False)
-        status = integrate(p, lim, x, u, h_rot, dt, es, ES_ON_GROUND, ref[2], xn, k1, k2, k3, k4, xt, kin)
+        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)  # the flight step's RK4, then its ground rules
+        status = settle(p, lim, x, xn, es, ES_ON_GROUND, ref[2], kin)
         k += 1
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)

@@ -6,10 +6,13 @@ ground contact and limits. The simulation loop (``simulation.loop``), the sweeps
 and the Gymnasium kernel (``envs.kernel``) all call these kernels; there is no other copy of
 the RK4, the mixer or the ground rules.
 
-It comes in two halves so that the loop can log the inputs a step holds between them:
-:func:`apply_inputs` (t_k: the thrusts and inputs held over [t_k, t_k+1), the air) and
-:func:`integrate` (the state at t_k+1 and the ground and limits there); :func:`flight_step` is
-the two in a row.
+It comes as stages, so that the loop can count and log what a step holds between them:
+:func:`command_rotors` (failure mask, mixer, thrust limits), :func:`lagged_rotors` or
+:func:`ideal_rotors` (the actuators and the inputs), :func:`disturb` (when the air varies),
+``rk4_step`` and :func:`settle` (ground rules and limits); :func:`flight_step` is them in a row
+(the Gymnasium kernel) and the loop calls the same ones. The small stages are inlined and call
+only inlined kernels: numba counts the references of arrays an inlined function passes on to
+a compiled call, which cost more than the stage itself (docs/engine.md).
 
 Ground rules (docs/engine.md): the ground is the plane z = 0 for the vehicle's CG. A vehicle
 resting there stays put (velocities and rates zero) until a step would lift it. An airborne
@@ -40,11 +43,15 @@ __all__ = [
     "NLIM",
     "NSTEP",
     "STEP_SCRATCH",
-    "apply_inputs",
     "check_limits",
+    "command_rotors",
+    "disturb",
     "flight_step",
+    "ideal_rotors",
     "integrate",
+    "lagged_rotors",
     "rk4_step",
+    "settle",
 ]
 
 LIMITS = Layout("limits", [
@@ -80,7 +87,7 @@ GROUNDED_REF_Z = 0.5
 """A slow touchdown with the reference altitude above this [m] is GROUNDED, not LANDED."""
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> int:
     """Status code of limit violations at state x, or -1 when all is well (kin: scratch of 6)."""
     for i in range(ix.NX):
@@ -98,11 +105,14 @@ def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray)
 
 
 @njit(cache=True, error_model="numpy")
-def _lagged(
+def lagged_rotors(
     act: np.ndarray, ast: np.ndarray, p: np.ndarray, dt: float, thrusts: np.ndarray, failed: np.ndarray,
     u: np.ndarray,
 ) -> float:  # fmt: skip
-    """The rotors' thrusts and the inputs through the actuators; returns h_rot."""
+    """The actuators' stage with ``[actuators]``: the commanded ``thrusts`` through the rotors'
+    lag (``plant.actuators``), a failed rotor's thrust 0, the inputs u (with the reaction
+    torque of k_m); returns the net rotor momentum h_rot [kg m^2/s]. Compiled on its own (not
+    inlined): the ideal path does not pay for it."""
     h_rot = actuate(act, ast, p, dt, thrusts)
     for i in range(4):
         if failed[i] != 0.0:
@@ -113,19 +123,15 @@ def _lagged(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def apply_inputs(
-    p: np.ndarray, act: np.ndarray, ast: np.ndarray, fail_time: np.ndarray, wind: np.ndarray,
-    wind_table: np.ndarray, t: float, dt: float, cmd: np.ndarray, direct: bool, x: np.ndarray,
-    thrusts: np.ndarray, u: np.ndarray, failed: np.ndarray, kin: np.ndarray,
-) -> tuple[int, float]:  # fmt: skip
-    """The inputs held over [t, t + dt): returns (1 if the command could not be delivered as
-    asked else 0, the net rotor momentum h_rot [kg m^2/s]); fills ``thrusts`` [N] and ``u``.
-
-    cmd: (u [N], tau_p, tau_q, tau_r [N m]) through the mixer and thrust limits, or with
-    ``direct`` the four rotor thrusts [N] as they are (clipped to the limits). A rotor failed by
-    ``fail_time`` [s] gives no thrust. The air at the vehicle and the load at t is written into
-    p's disturbance slots when the wind varies (``wind.field``).
-    """
+def command_rotors(
+    p: np.ndarray, fail_time: np.ndarray, t: float, cmd: np.ndarray, direct: bool, thrusts: np.ndarray,
+    failed: np.ndarray,
+) -> int:  # fmt: skip
+    """The rotors' commanded thrusts [N] for the step from t [s] into ``thrusts``: cmd (u [N],
+    tau_p, tau_q, tau_r [N m]) through the mixer and thrust limits (yaw given up first), or with
+    ``direct`` the four rotor thrusts as they are (clipped to the limits); a rotor failed by
+    ``fail_time`` [s] gives none (``failed``: the mask). Returns 1 if the command could not be
+    delivered as asked, else 0."""
     for i in range(4):
         failed[i] = 1.0 if t >= fail_time[i] else 0.0
     clipped = 0
@@ -135,31 +141,39 @@ def apply_inputs(
             thrusts[i] = 0.0 if failed[i] != 0.0 else min(p[ix.P_TMAX], max(lo, cmd[i]))
     else:
         clipped = unmix_into(p, cmd, failed, thrusts)  # thrust limits, yaw first, failed rotors
-    if act[A_ON] != 0.0:  # rotor speed lag (ideal rotors: the thrust is the command)
-        h_rot = _lagged(act, ast, p, dt, thrusts, failed, u)
-    else:
-        mix_into(p, thrusts, u)
-        h_rot = net_rotor_momentum(p, u[0], u[1], u[2], u[3])
-    if wind[W_VARY] != 0.0:  # gusts, turbulence: the air at the vehicle and at the load now
-        if p[ix.P_LOAD] != 0.0:
-            load_kinematics(x, p, kin)
-        else:
-            for i in range(3):
-                kin[i] = x[i]
-        write_wind(wind, wind_table, t, x, kin, p)
-    return clipped, h_rot
+    return clipped
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def integrate(
-    p: np.ndarray, lim: np.ndarray, x: np.ndarray, u: np.ndarray, h_rot: float, dt: float,
-    ground: np.ndarray, ig: int, ref_z: float, xn: np.ndarray, k1: np.ndarray, k2: np.ndarray,
-    k3: np.ndarray, k4: np.ndarray, xt: np.ndarray, kin: np.ndarray,
+def ideal_rotors(p: np.ndarray, thrusts: np.ndarray, u: np.ndarray) -> float:
+    """Ideal rotors: the thrusts are the commanded ones; fills the inputs u, returns h_rot."""
+    mix_into(p, thrusts, u)
+    return net_rotor_momentum(p, u[0], u[1], u[2], u[3])
+
+
+@njit(cache=True, error_model="numpy")
+def disturb(
+    wind: np.ndarray, wind_table: np.ndarray, t: float, x: np.ndarray, p: np.ndarray, kin: np.ndarray
+) -> None:  # fmt: skip
+    """The disturbance stage when the air varies (``wind[W_VARY] != 0``: gusts, turbulence):
+    the air at the vehicle and at the load at t into p's disturbance slots (``wind.field``).
+    Called only then (a steady wind is already in p)."""
+    if p[ix.P_LOAD] != 0.0:
+        load_kinematics(x, p, kin)
+    else:
+        for i in range(3):
+            kin[i] = x[i]
+    write_wind(wind, wind_table, t, x, kin, p)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def settle(
+    p: np.ndarray, lim: np.ndarray, x: np.ndarray, xn: np.ndarray, ground: np.ndarray, ig: int,
+    ref_z: float, kin: np.ndarray,
 ) -> int:  # fmt: skip
-    """Advance x in place by one RK4 step with u held; returns the status code of a terminal
-    event at the new state (landed, crashed, a limit), or -1. ``ground[0]``: 1.0 while the
-    vehicle rests on the ground (updated); ``ref_z``: the reference altitude [m] (GROUNDED)."""
-    rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
+    """Take the RK4 step's new state ``xn`` into x under the ground rules; returns the status code
+    of a terminal event at the new state (landed, crashed, a limit), or -1. ``ground[ig]``: 1.0
+    while the vehicle rests on the ground (updated); ``ref_z``: the reference altitude [m]."""
     status = -1
     if ground[ig] != 0.0:
         if xn[ix.Z] > 0.0:  # lift-off
@@ -185,6 +199,19 @@ def integrate(
 
 
 @njit(cache=True, error_model="numpy")
+def integrate(
+    p: np.ndarray, lim: np.ndarray, x: np.ndarray, u: np.ndarray, h_rot: float, dt: float,
+    ground: np.ndarray, ig: int, ref_z: float, xn: np.ndarray, k1: np.ndarray, k2: np.ndarray,
+    k3: np.ndarray, k4: np.ndarray, xt: np.ndarray, kin: np.ndarray,
+) -> int:  # fmt: skip
+    """Advance x in place by one RK4 step with u held, then :func:`settle`: returns the status
+    code of a terminal event, or -1. (The simulation loop calls the two itself, with its log
+    in between the halves: numba passes arrays through an inlined wrapper at a cost.)"""
+    rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
+    return settle(p, lim, x, xn, ground, ig, ref_z, kin)
+
+
+@njit(cache=True, error_model="numpy")
 def flight_step(
     p: np.ndarray, lim: np.ndarray, act: np.ndarray, ast: np.ndarray, fail_time: np.ndarray,
     wind: np.ndarray, wind_table: np.ndarray, t: float, dt: float, cmd: np.ndarray, direct: bool,
@@ -193,8 +220,13 @@ def flight_step(
     """:func:`apply_inputs` then :func:`integrate` over the flat scratch row ``s``
     (``STEP_SCRATCH``): returns (status code or -1, 1 if the command was not delivered)."""
     thrusts, u, failed, kin = s[_THR : _THR + 4], s[_U : _U + 4], s[_FAILED : _FAILED + 4], s[_KIN : _KIN + 6]
-    clipped, h_rot = apply_inputs(p, act, ast, fail_time, wind, wind_table, t, dt, cmd, direct, x,
-                                  thrusts, u, failed, kin)  # fmt: skip
+    clipped = command_rotors(p, fail_time, t, cmd, direct, thrusts, failed)
+    if act[A_ON] != 0.0:
+        h_rot = lagged_rotors(act, ast, p, dt, thrusts, failed, u)
+    else:
+        h_rot = ideal_rotors(p, thrusts, u)
+    if wind[W_VARY] != 0.0:
+        disturb(wind, wind_table, t, x, p, kin)
     s[_HROT] = h_rot
     status = integrate(
         p, lim, x, u, h_rot, dt, s, _GROUND, ref_z, s[_XN : _XN + ix.NX], s[_K1 : _K1 + ix.NX],
