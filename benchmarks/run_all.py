@@ -32,8 +32,8 @@ README_MACHINE = "2-core Intel Xeon VM (Sapphire Rapids class, AVX-512), Python 
 
 CLAIMS: list[tuple[str, float, str, bool]] = [
     ("plant RK4 step (open loop)", 0.7, "us", False),
-    ("closed loop, FLC + load", 1.3, "us/step", False),
-    ("closed loop, NN-FLC + outer network", 1.8, "us/step", False),
+    ("closed loop, FLC + load", 1.1, "us/step", False),
+    ("closed loop, NN-FLC + outer network", 1.6, "us/step", False),
     ("vector env, 64 envs (residual)", 120e3, "env steps/s", True),
     ("single env, gym.make (residual)", 30e3, "env steps/s", True),
     ("sweep, 1000 x 60 s flights, 2 threads", 38.0, "s", False),

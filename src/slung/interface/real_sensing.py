@@ -266,7 +266,7 @@ def real_section(
     md = INTRO + "\n\n" + _md(head, body) + "\n" + text + "\n"
     md += (
         f"\n### What each controller tolerates ({REAL_SWEEP})\n\nThe largest rotor time constant up to "
-        "which every run ended ok, per sensor-noise scale (0-80 ms in 20 ms steps; — : not even "
+        "which every run ended ok, per sensor-noise scale (0, 40 and 80 ms; — : not even "
         "with ideal rotors):\n\n" + _md(t_head, t_body)
     )
     e_head, e_rows = estimate_errors()

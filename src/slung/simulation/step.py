@@ -217,7 +217,7 @@ def flight_step(
     wind: np.ndarray, wind_table: np.ndarray, t: float, dt: float, cmd: np.ndarray, direct: bool,
     x: np.ndarray, ref_z: float, s: np.ndarray,
 ) -> tuple[int, int]:  # fmt: skip
-    """:func:`apply_inputs` then :func:`integrate` over the flat scratch row ``s``
+    """The stages in a row (the Gymnasium kernel) over the flat scratch row ``s``
     (``STEP_SCRATCH``): returns (status code or -1, 1 if the command was not delivered)."""
     thrusts, u, failed, kin = s[_THR : _THR + 4], s[_U : _U + 4], s[_FAILED : _FAILED + 4], s[_KIN : _KIN + 6]
     clipped = command_rotors(p, fail_time, t, cmd, direct, thrusts, failed)
