@@ -35,7 +35,7 @@ from slung.control.shapers import SHAPERS, impulses
 from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
-from slung.trajectory.segments import evaluate_into
+from slung.trajectory.segments import REF_AX, REF_AY, REF_VX, REF_VY, REF_X, REF_Y, evaluate_into
 
 __all__ = ["METHODS", "PRESETS", "AntiSwing", "AntiSwingSpec", "shape_input", "shape_reference"]
 
@@ -212,16 +212,16 @@ def shape_input(
         svy += w * tmp[5]
         sax += w * tmp[8]
         say += w * tmp[9]
-    cor[0] = sx - ref[0]
-    cor[1] = sy - ref[1]
-    cor[2] = svx - ref[4]
-    cor[3] = svy - ref[5]
-    ref[0] = sx
-    ref[1] = sy
-    ref[4] = svx
-    ref[5] = svy
-    ref[8] = sax
-    ref[9] = say
+    cor[0] = sx - ref[REF_X]
+    cor[1] = sy - ref[REF_Y]
+    cor[2] = svx - ref[REF_VX]
+    cor[3] = svy - ref[REF_VY]
+    ref[REF_X] = sx
+    ref[REF_Y] = sy
+    ref[REF_VX] = svx
+    ref[REF_VY] = svy
+    ref[REF_AX] = sax
+    ref[REF_AY] = say
 
 
 @njit(cache=True, error_model="numpy")
@@ -256,7 +256,7 @@ def shape_reference(a: np.ndarray, s: np.ndarray, x: np.ndarray, ref: np.ndarray
         cor[1] = a[A_KY] * s[j + 1]  # eq. 4.43, C5
         if a[A_VEL] != 0.0:
             cor[3] = a[A_KY] * s[j + 3]
-    ref[0] += cor[0]
-    ref[1] += cor[1]
-    ref[4] += cor[2]
-    ref[5] += cor[3]
+    ref[REF_X] += cor[0]
+    ref[REF_Y] += cor[1]
+    ref[REF_VX] += cor[2]
+    ref[REF_VY] += cor[3]

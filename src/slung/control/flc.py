@@ -41,6 +41,18 @@ from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.rotors import SPIN, mixer_matrix
+from slung.trajectory.segments import (
+    REF_AX,
+    REF_AY,
+    REF_AZ,
+    REF_PSI,
+    REF_VX,
+    REF_VY,
+    REF_VZ,
+    REF_X,
+    REF_Y,
+    REF_Z,
+)
 
 __all__ = [
     "FLCController",
@@ -235,7 +247,7 @@ def velocity_demand(c: np.ndarray, x: np.ndarray, ref: np.ndarray) -> tuple[floa
     v_max: identical for small errors, no overshoot on steps."""
     kp = c[F_KPO]
     kd = c[F_KDO]
-    return _limit2(-kp / kd * (x[ix.X] - ref[0]), -kp / kd * (x[ix.Y] - ref[1]), c[F_VMAX])
+    return _limit2(-kp / kd * (x[ix.X] - ref[REF_X]), -kp / kd * (x[ix.Y] - ref[REF_Y]), c[F_VMAX])
 
 
 @njit(cache=True, error_model="numpy")
@@ -247,8 +259,8 @@ def outer_loop(
     M = c[F_M]
     kd = c[F_KDO]
     vx, vy = velocity_demand(c, x, ref)
-    ax = ref[8] + kd * (ref[4] + vx - x[ix.VX]) + ai_x
-    ay = ref[9] + kd * (ref[5] + vy - x[ix.VY]) + ai_y
+    ax = ref[REF_AX] + kd * (ref[REF_VX] + vx - x[ix.VX]) + ai_x
+    ay = ref[REF_AY] + kd * (ref[REF_VY] + vy - x[ix.VY]) + ai_y
     if c[F_MASSFREE] != 0.0:
         # the mass the thrust accelerates, estimated from the thrust itself: near hover
         # u = M g, so M / u = 1 / g whatever the true mass (used by the NN-FLC)
@@ -432,10 +444,12 @@ def altitude_force(c: np.ndarray, x: np.ndarray, ref: np.ndarray, sign: float, e
     """nu_z = K_v gamma_z + M (z_dd_d + Lambda e_dot) + k_t z_dot + M g + extra [N] (C2)."""
     lam = c[F_LAM + 3]
     # Lambda e is a velocity demand: limit it to vz_max (identical for small errors)
-    e = sign * max(-c[F_VZMAX] / lam, min(c[F_VZMAX] / lam, ref[2] - x[ix.Z]))
-    de = sign * (ref[6] - x[ix.VZ])
+    e = sign * max(-c[F_VZMAX] / lam, min(c[F_VZMAX] / lam, ref[REF_Z] - x[ix.Z]))
+    de = sign * (ref[REF_VZ] - x[ix.VZ])
     M = c[F_M]
-    return c[F_KV + 3] * (de + lam * e) + M * (ref[10] + lam * de) + c[F_KT] * x[ix.VZ] + M * c[F_G] + extra
+    return (
+        c[F_KV + 3] * (de + lam * e) + M * (ref[REF_AZ] + lam * de) + c[F_KT] * x[ix.VZ] + M * c[F_G] + extra
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -446,11 +460,11 @@ def integrate_errors(c: np.ndarray, state: np.ndarray, x: np.ndarray, ref: np.nd
     ts = c[F_TS]
     if c[F_KI] != 0.0:
         lim = c[F_IMAX] / c[F_KI]
-        state[S_IX] = max(-lim, min(lim, state[S_IX] + ts * (ref[0] - x[ix.X])))
-        state[S_IY] = max(-lim, min(lim, state[S_IY] + ts * (ref[1] - x[ix.Y])))
+        state[S_IX] = max(-lim, min(lim, state[S_IX] + ts * (ref[REF_X] - x[ix.X])))
+        state[S_IY] = max(-lim, min(lim, state[S_IY] + ts * (ref[REF_Y] - x[ix.Y])))
     if c[F_KIZ] != 0.0:
         lim = c[F_IMAX] / c[F_KIZ]
-        state[S_IZ] = max(-lim, min(lim, state[S_IZ] + ts * (ref[2] - x[ix.Z])))
+        state[S_IZ] = max(-lim, min(lim, state[S_IZ] + ts * (ref[REF_Z] - x[ix.Z])))
 
 
 @njit(cache=True, error_model="numpy")
@@ -474,7 +488,7 @@ def flc_step(
         state[S_PSIF] = x[ix.PSI]  # a yaw step from the initial heading is rate-limited too
     pf, dpf, ddpf = command_filter(c, state, S_PHIF, phi_d)
     tf, dtf, ddtf = command_filter(c, state, S_THF, theta_d)
-    psf, dpsf, ddpsf = yaw_filter(c, state, S_PSIF, ref[3])
+    psf, dpsf, ddpsf = yaw_filter(c, state, S_PSIF, ref[REF_PSI])
     h = gyro_momentum(c, state)
     tau0, tau1, tau2 = attitude_torque(
         c, x, pf, tf, psf, dpf, dtf, dpsf, ddpf, ddtf, ddpsf, h, sign, 0.0, 0.0, 0.0

@@ -23,6 +23,18 @@ from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.coupled import rotation_entries
+from slung.trajectory.segments import (
+    REF_AX,
+    REF_AY,
+    REF_AZ,
+    REF_PSI,
+    REF_VX,
+    REF_VY,
+    REF_VZ,
+    REF_X,
+    REF_Y,
+    REF_Z,
+)
 
 __all__ = ["NCP_HOVER", "HoverController", "HoverGains", "HoverSpec", "hover_step"]
 
@@ -81,16 +93,16 @@ def hover_step(
 ) -> None:  # fmt: skip
     """One sample: cmd = (u, tau_p, tau_q, tau_r); aux[0:2] = (phi_d, theta_d)."""
     mt = c[C_MT]
-    ax = ref[8] + c[C_KD_XY] * (ref[4] - x[ix.VX]) + c[C_KP_XY] * (ref[0] - x[ix.X])
-    ay = ref[9] + c[C_KD_XY] * (ref[5] - x[ix.VY]) + c[C_KP_XY] * (ref[1] - x[ix.Y])
-    az = ref[10] + c[C_KD_Z] * (ref[6] - x[ix.VZ]) + c[C_KP_Z] * (ref[2] - x[ix.Z])
+    ax = ref[REF_AX] + c[C_KD_XY] * (ref[REF_VX] - x[ix.VX]) + c[C_KP_XY] * (ref[REF_X] - x[ix.X])
+    ay = ref[REF_AY] + c[C_KD_XY] * (ref[REF_VY] - x[ix.VY]) + c[C_KP_XY] * (ref[REF_Y] - x[ix.Y])
+    az = ref[REF_AZ] + c[C_KD_Z] * (ref[REF_VZ] - x[ix.VZ]) + c[C_KP_Z] * (ref[REF_Z] - x[ix.Z])
     fx = mt * ax + c[C_KT] * x[ix.VX]
     fy = mt * ay + c[C_KT] * x[ix.VY]
     fz = mt * (az + c[C_G]) + c[C_KT] * x[ix.VZ]
     if fz < 0.1 * mt * c[C_G]:
         fz = 0.1 * mt * c[C_G]
     fn = math.sqrt(fx * fx + fy * fy + fz * fz)
-    psi_d = ref[3]
+    psi_d = ref[REF_PSI]
     cps = math.cos(psi_d)
     sps = math.sin(psi_d)
     tilt = c[C_TILT]

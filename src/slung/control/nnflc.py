@@ -44,6 +44,7 @@ from slung.control.nn import BIAS, FULL, OUTPUT, forward, update
 from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
+from slung.trajectory.segments import REF_AZ, REF_PSI, REF_VX, REF_VY, REF_VZ, REF_Z
 
 __all__ = ["NNFLCController", "NNFLCGains", "NNFLCSpec", "NNGains", "nnflc_step"]
 
@@ -222,7 +223,7 @@ def nnflc_step(
         s[S_PSIF] = x[ix.PSI]
     pf, dpf, ddpf = flc.command_filter(c, s, S_PHIF, phi_d)
     tf, dtf, ddtf = flc.command_filter(c, s, S_THF, theta_d)
-    psf, dpsf, ddpsf = flc.yaw_filter(c, s, S_PSIF, ref[3])
+    psf, dpsf, ddpsf = flc.yaw_filter(c, s, S_PSIF, ref[REF_PSI])
 
     phi = x[ix.PHI]
     theta = x[ix.THETA]
@@ -236,23 +237,23 @@ def nnflc_step(
     xin[2] = sign * epsi
     # Lambda e_z is a velocity demand limited to vz_max, as in the FLC (identical for small errors)
     lim_z = c[flc.F_VZMAX] / c[F_LAM + 3]
-    xin[3] = sign * max(-lim_z, min(lim_z, ref[2] - x[ix.Z]))
+    xin[3] = sign * max(-lim_z, min(lim_z, ref[REF_Z] - x[ix.Z]))
     xin[4] = sign * (dpf - rates0)
     xin[5] = sign * (dtf - rates1)
     xin[6] = sign * (dpsf - rates2)
-    xin[7] = sign * (ref[6] - x[ix.VZ])
+    xin[7] = sign * (ref[REF_VZ] - x[ix.VZ])
     xin[8] = pf
     xin[9] = tf
     xin[10] = psf
-    xin[11] = ref[2]
+    xin[11] = ref[REF_Z]
     xin[12] = dpf
     xin[13] = dtf
     xin[14] = dpsf
-    xin[15] = ref[6]
+    xin[15] = ref[REF_VZ]
     xin[16] = ddpf
     xin[17] = ddtf
     xin[18] = ddpsf
-    xin[19] = ref[10]
+    xin[19] = ref[REF_AZ]
     xin[20] = 1.0
     for ch in range(N_OUT):
         gam[ch] = xin[4 + ch] + c[F_LAM + ch] * xin[ch]  # gamma = e_dot + Lambda e (eq. 4.17)
@@ -320,8 +321,8 @@ def _outer_network(
     vdx, vdy = flc.velocity_demand(c, x, ref)
     xin[0] = vdx
     xin[1] = vdy
-    xin[2] = ref[4] - x[ix.VX]
-    xin[3] = ref[5] - x[ix.VY]
+    xin[2] = ref[REF_VX] - x[ix.VX]
+    xin[3] = ref[REF_VY] - x[ix.VY]
     xin[4] = x[ix.VX]
     xin[5] = x[ix.VY]
     xin[6] = x[ix.PHIL]

@@ -49,6 +49,7 @@ from slung.params import Params
 from slung.plant import layout as ix
 from slung.plant.coupled import rotation_entries
 from slung.plant.rotors import SPIN, mixer_matrix
+from slung.trajectory.segments import REF_AX, REF_AY, REF_AZ, REF_VX, REF_VY, REF_VZ, REF_X, REF_Y, REF_Z
 
 __all__ = [
     "RelaxedGains",
@@ -243,11 +244,11 @@ def relaxed_step(
     g = c[R_G]
     ts = c[flc.F_TS]
     # outer loop: PD on x, y; PID on z
-    ax = ref[8] + c[R_KDXY] * (ref[4] - x[ix.VX]) + c[R_KPXY] * (ref[0] - x[ix.X])
-    ay = ref[9] + c[R_KDXY] * (ref[5] - x[ix.VY]) + c[R_KPXY] * (ref[1] - x[ix.Y])
-    ez = ref[2] - x[ix.Z]
+    ax = ref[REF_AX] + c[R_KDXY] * (ref[REF_VX] - x[ix.VX]) + c[R_KPXY] * (ref[REF_X] - x[ix.X])
+    ay = ref[REF_AY] + c[R_KDXY] * (ref[REF_VY] - x[ix.VY]) + c[R_KPXY] * (ref[REF_Y] - x[ix.Y])
+    ez = ref[REF_Z] - x[ix.Z]
     s[S_ZINT] += ts * ez
-    az = ref[10] + c[R_KDZ] * (ref[6] - x[ix.VZ]) + c[R_KPZ] * ez + c[R_KIZ] * s[S_ZINT]
+    az = ref[REF_AZ] + c[R_KDZ] * (ref[REF_VZ] - x[ix.VZ]) + c[R_KPZ] * ez + c[R_KIZ] * s[S_ZINT]
     fx = M * ax + c[R_KT] * x[ix.VX]
     fy = M * ay + c[R_KT] * x[ix.VY]
     fz = max(M * (az + g) + c[R_KT] * x[ix.VZ], 0.2 * M * g)

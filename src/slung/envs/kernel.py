@@ -25,7 +25,19 @@ from slung.sensing.ekf import E_ON, X_XH, ekf_correct, ekf_predict
 from slung.sensing.sensors import sense
 from slung.simulation.step import NSTEP, STEP_SCRATCH, flight_step
 from slung.status import SimStatus
-from slung.trajectory.segments import NREF
+from slung.trajectory.segments import (
+    NREF,
+    REF_AX,
+    REF_AY,
+    REF_AZ,
+    REF_DDPSI,
+    REF_DPSI,
+    REF_PSI,
+    REF_VX,
+    REF_X,
+    REF_Y,
+    REF_Z,
+)
 
 __all__ = [
     "ACTION_MODES",
@@ -149,16 +161,16 @@ def _advance_row(
     ref, cmd, aux = s[_REF : _REF + NREF], s[_CMD : _CMD + 4], s[_AUX : _AUX + NAUX]
     step_s = s[_STEP : _STEP + NSTEP]
     if mode == 0:  # the residual's reference: a hold at the goal plus the action's accelerations
-        ref[0] = goal[0]
-        ref[1] = goal[1]
-        ref[2] = goal[2]
-        ref[3] = goal[3] + g[G_RES_YAW] * a[3]
-        for j in range(4, 8):
+        ref[REF_X] = goal[0]
+        ref[REF_Y] = goal[1]
+        ref[REF_Z] = goal[2]
+        ref[REF_PSI] = goal[3] + g[G_RES_YAW] * a[3]
+        for j in range(REF_VX, REF_DPSI + 1):
             ref[j] = 0.0
-        ref[8] = g[G_RES_A] * a[0]
-        ref[9] = g[G_RES_A] * a[1]
-        ref[10] = g[G_RES_A] * a[2]
-        ref[11] = 0.0
+        ref[REF_AX] = g[G_RES_A] * a[0]
+        ref[REF_AY] = g[G_RES_A] * a[1]
+        ref[REF_AZ] = g[G_RES_A] * a[2]
+        ref[REF_DDPSI] = 0.0
     code = -1
     estimating = ep[E_ON] != 0.0
     xh = s[_XH : _XH + ix.NX]

@@ -34,6 +34,7 @@ from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
 from slung.sensing.noise import RNG_WIDTH, normal, seed_stream
 from slung.sensing.sensors import (
     M_ACC,
+    M_ATT,
     M_ENC,
     M_ENC_AGE,
     M_ENC_NEW,
@@ -43,6 +44,7 @@ from slung.sensing.sensors import (
     M_POS,
     M_POS_AGE,
     M_POS_NEW,
+    M_VEL,
     S_ACC_SD,
     S_ACC_WALK,
     S_ATT_SD,
@@ -82,7 +84,8 @@ ESTIMATOR_STATE = Layout("estimator state", [
     ("P", NE * NE, "-"),  # its covariance, row-major
     ("gsum", 3, "rad/s"), ("asum", 3, "m/s^2"), ("n_imu", 1, "-"),  # IMU samples since the last update
     ("gpred", 3, "rad/s"), ("apred", 3, "m/s^2"),  # and what the estimate predicted for each
-    ("pos", 9, "-"), ("pos_k", 1, "steps"), ("pos_pending", 1, "-"),  # the last fix, when taken
+    ("pos", 3, "m"), ("vel", 3, "m/s"), ("att", 3, "rad"),  # the last fix (as MEAS orders them)
+    ("pos_k", 1, "steps"), ("pos_pending", 1, "-"),  # when it was taken, whether it is new
     ("enc", 2, "rad"), ("enc_k", 1, "steps"), ("enc_pending", 1, "-"),
     ("u", 4, "-"), ("h_rot", 1, "kg m^2/s"),  # the inputs it believes are held
     ("thr", 4, "N"),
@@ -100,6 +103,7 @@ of the actuators' state follow it."""
     "u", "h_rot", "thr", "F", "Phi", "tmp", "Hacc", "h", "pht", "xp", "d0", "d1"
 )
 X_GPRED, X_APRED = ESTIMATOR_STATE.at("gpred", "apred")
+X_VELF, X_ATTF = ESTIMATOR_STATE.at("vel", "att")
 X_XN, X_K1, X_K2, X_K3, X_K4, X_XT, X_ZERO = ESTIMATOR_STATE.at("xn", "k1", "k2", "k3", "k4", "xt", "zero")
 X_HIST = ESTIMATOR_STATE.size
 _ANGLES = (ix.PHI, ix.THETA, ix.PSI, ix.PHIL, ix.THETAL)
@@ -329,8 +333,10 @@ def ekf_correct(ep: np.ndarray, es: np.ndarray, sp: np.ndarray, meas: np.ndarray
         es[X_APRED + 2] += f2
         es[X_NIMU] += 1.0
     if meas[M_POS_NEW] != 0.0:
-        for i in range(9):
+        for i in range(3):
             es[X_POS + i] = meas[M_POS + i]
+            es[X_VELF + i] = meas[M_VEL + i]
+            es[X_ATTF + i] = meas[M_ATT + i]
         es[X_POSK] = k - meas[M_POS_AGE]
         es[X_POSP] = 1.0
     if meas[M_ENC_NEW] != 0.0:
@@ -373,11 +379,11 @@ def ekf_correct(ep: np.ndarray, es: np.ndarray, sp: np.ndarray, meas: np.ndarray
             y = es[X_POS + i] - es[old + ix.X + i]
             _select_update(es, ix.X + i, -1, y, max(sp[S_POS_SD] ** 2, R_FLOOR_POS))
         for i in range(3):
-            y = es[X_POS + 3 + i] - es[old + ix.VX + i]
+            y = es[X_VELF + i] - es[old + ix.VX + i]
             _select_update(es, ix.VX + i, -1, y, max(sp[S_VEL_SD] ** 2, R_FLOOR_VEL))
         if sp[S_ATT_SD] > 0.0:
             for i in range(3):
-                y = _wrap(es[X_POS + 6 + i] - es[old + ix.PHI + i])
+                y = _wrap(es[X_ATTF + i] - es[old + ix.PHI + i])
                 _select_update(es, ix.PHI + i, -1, y, max(sp[S_ATT_SD] ** 2, R_FLOOR_ANG))
         es[X_POSP] = 0.0
     if es[X_ENCP] != 0.0 and sp[S_ENC_ON] != 0.0:

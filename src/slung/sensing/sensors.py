@@ -53,7 +53,18 @@ SS_RNG_IMU, SS_RNG_POS, SS_RNG_ENC, SS_BG, SS_BA = SENSOR_STATE.at(
     "rng_imu", "rng_pos", "rng_enc", "b_g", "b_a"
 )
 NSS = SENSOR_STATE.size
-IMU_SLOT, POS_SLOT, ENC_SLOT = 7, 10, 3  # valid + gyro, accel / position, velocity, attitude / 2 angles
+IMU_SAMPLE = Layout("imu sample", [("valid", 1, "-"), ("gyro", 3, "rad/s"), ("accel", 3, "m/s^2")])
+POS_SAMPLE = Layout(
+    "position sample", [("valid", 1, "-"), ("pos", 3, "m"), ("vel", 3, "m/s"), ("att", 3, "rad")]
+)
+ENC_SAMPLE = Layout("encoder sample", [("valid", 1, "-"), ("enc", 2, "rad")])
+"""One slot of a sensor's delay ring: a flag (a sample was taken at that step), then the sample,
+in the order of its fields in ``MEAS``."""
+IMU_SLOT, POS_SLOT, ENC_SLOT = IMU_SAMPLE.size, POS_SAMPLE.size, ENC_SAMPLE.size
+Q_VALID = IMU_SAMPLE.at("valid")  # the same in every slot
+Q_GYRO, Q_ACC = IMU_SAMPLE.at("gyro", "accel")
+Q_POS, Q_VEL, Q_ATT = POS_SAMPLE.at("pos", "vel", "att")
+(Q_ENC,) = (ENC_SAMPLE.at("enc"),)
 
 MEAS = Layout("measurements", [
     ("imu_new", 1, "-"), ("gyro", 3, "rad/s"), ("accel", 3, "m/s^2"), ("imu_age", 1, "steps"),
@@ -149,10 +160,10 @@ def specific_force(x: np.ndarray, xdot: np.ndarray, g: float) -> tuple[float, fl
 def _deliver(ss: np.ndarray, base: int, width: int, lat: int, k: int, meas: np.ndarray, mo: int) -> int:
     """Copy the sample taken lat steps ago (if one was) into meas[mo:]; returns 1 if one arrived."""
     j = base + width * ((k - lat) % (lat + 1))
-    if ss[j] == 0.0:
+    if ss[j + Q_VALID] == 0.0:
         return 0
-    for i in range(width - 1):
-        meas[mo + i] = ss[j + 1 + i]
+    for i in range(width - 1):  # the sample follows the flag
+        meas[mo + i] = ss[j + Q_VALID + 1 + i]
     return 1
 
 
@@ -170,15 +181,15 @@ def sense(sp: np.ndarray, ss: np.ndarray, meas: np.ndarray, k: int, x: np.ndarra
                 ss[SS_BG + i] += sp[S_GYRO_WALK] * normal(ss, o)
                 ss[SS_BA + i] += sp[S_ACC_WALK] * normal(ss, o)
             f0, f1, f2 = specific_force(x, xdot, p[ix.P_G])
-            ss[j] = 1.0
-            ss[j + 1] = x[ix.P] + ss[SS_BG] + sp[S_GYRO_SD] * normal(ss, o)
-            ss[j + 2] = x[ix.Q] + ss[SS_BG + 1] + sp[S_GYRO_SD] * normal(ss, o)
-            ss[j + 3] = x[ix.R] + ss[SS_BG + 2] + sp[S_GYRO_SD] * normal(ss, o)
-            ss[j + 4] = f0 + ss[SS_BA] + sp[S_ACC_SD] * normal(ss, o)
-            ss[j + 5] = f1 + ss[SS_BA + 1] + sp[S_ACC_SD] * normal(ss, o)
-            ss[j + 6] = f2 + ss[SS_BA + 2] + sp[S_ACC_SD] * normal(ss, o)
+            ss[j + Q_VALID] = 1.0
+            ss[j + Q_GYRO] = x[ix.P] + ss[SS_BG] + sp[S_GYRO_SD] * normal(ss, o)
+            ss[j + Q_GYRO + 1] = x[ix.Q] + ss[SS_BG + 1] + sp[S_GYRO_SD] * normal(ss, o)
+            ss[j + Q_GYRO + 2] = x[ix.R] + ss[SS_BG + 2] + sp[S_GYRO_SD] * normal(ss, o)
+            ss[j + Q_ACC] = f0 + ss[SS_BA] + sp[S_ACC_SD] * normal(ss, o)
+            ss[j + Q_ACC + 1] = f1 + ss[SS_BA + 1] + sp[S_ACC_SD] * normal(ss, o)
+            ss[j + Q_ACC + 2] = f2 + ss[SS_BA + 2] + sp[S_ACC_SD] * normal(ss, o)
         else:
-            ss[j] = 0.0
+            ss[j + Q_VALID] = 0.0
         meas[M_IMU_NEW] = _deliver(ss, int(sp[S_IMU_RING]), IMU_SLOT, lat, k, meas, M_GYRO)
         meas[M_IMU_AGE] = lat
     if sp[S_POS_ON] != 0.0:
@@ -186,13 +197,15 @@ def sense(sp: np.ndarray, ss: np.ndarray, meas: np.ndarray, k: int, x: np.ndarra
         j = int(sp[S_POS_RING]) + POS_SLOT * (k % (lat + 1))
         if k % int(sp[S_POS_EVERY]) == 0:
             o = SS_RNG_POS
-            ss[j] = 1.0
+            ss[j + Q_VALID] = 1.0
             for i in range(3):
-                ss[j + 1 + i] = x[ix.X + i] + sp[S_POS_SD] * normal(ss, o)
-                ss[j + 4 + i] = x[ix.VX + i] + sp[S_VEL_SD] * normal(ss, o)
-                ss[j + 7 + i] = x[ix.PHI + i] + (sp[S_ATT_SD] * normal(ss, o) if sp[S_ATT_SD] > 0.0 else 0.0)
+                ss[j + Q_POS + i] = x[ix.X + i] + sp[S_POS_SD] * normal(ss, o)
+                ss[j + Q_VEL + i] = x[ix.VX + i] + sp[S_VEL_SD] * normal(ss, o)
+                ss[j + Q_ATT + i] = x[ix.PHI + i] + (
+                    sp[S_ATT_SD] * normal(ss, o) if sp[S_ATT_SD] > 0.0 else 0.0
+                )
         else:
-            ss[j] = 0.0
+            ss[j + Q_VALID] = 0.0
         meas[M_POS_NEW] = _deliver(ss, int(sp[S_POS_RING]), POS_SLOT, lat, k, meas, M_POS)
         meas[M_POS_AGE] = lat
     if sp[S_ENC_ON] != 0.0:
@@ -201,10 +214,10 @@ def sense(sp: np.ndarray, ss: np.ndarray, meas: np.ndarray, k: int, x: np.ndarra
         if k % int(sp[S_ENC_EVERY]) == 0:
             o = SS_RNG_ENC
             a, b = hook_angles(x)
-            ss[j] = 1.0
-            ss[j + 1] = a + sp[S_ENC_SD] * normal(ss, o)
-            ss[j + 2] = b + sp[S_ENC_SD] * normal(ss, o)
+            ss[j + Q_VALID] = 1.0
+            ss[j + Q_ENC] = a + sp[S_ENC_SD] * normal(ss, o)
+            ss[j + Q_ENC + 1] = b + sp[S_ENC_SD] * normal(ss, o)
         else:
-            ss[j] = 0.0
+            ss[j + Q_VALID] = 0.0
         meas[M_ENC_NEW] = _deliver(ss, int(sp[S_ENC_RING]), ENC_SLOT, lat, k, meas, M_ENC)
         meas[M_ENC_AGE] = lat

@@ -47,7 +47,7 @@ from slung.simulation.step import (
     settle,
 )
 from slung.status import SimStatus
-from slung.trajectory.segments import NREF, evaluate_into
+from slung.trajectory.segments import NREF, REF_X, REF_Y, REF_Z, evaluate_into
 from slung.wind.field import W_VARY
 
 __all__ = [
@@ -289,7 +289,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                 es[ES_LIM_N] += 1.0
                 break
         # tracking against the nominal reference (not the anti-swing's shaped one)
-        e2 = (x[ix.X] - ref[0]) ** 2 + (x[ix.Y] - ref[1]) ** 2 + (x[ix.Z] - ref[2]) ** 2
+        e2 = (x[ix.X] - ref[REF_X]) ** 2 + (x[ix.Y] - ref[REF_Y]) ** 2 + (x[ix.Z] - ref[REF_Z]) ** 2
         if e2 > lim[LIM_TRACK] * lim[LIM_TRACK]:
             es[ES_TRK_RUN] += 1.0
             es[ES_TRK_MAX] = max(es[ES_TRK_MAX], es[ES_TRK_RUN])
@@ -302,7 +302,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
             es[ES_HROT] = h_rot
             ekf_predict(est, xe, act, cmd, False)
         rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)  # the flight step's RK4, then its ground rules
-        status = settle(p, lim, x, xn, es, ES_ON_GROUND, ref[2], kin)
+        status = settle(p, lim, x, xn, es, ES_ON_GROUND, ref[REF_Z], kin)
         k += 1
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)

@@ -31,6 +31,8 @@ import math
 import numpy as np
 from numba import njit
 
+from slung.layout import Layout
+
 __all__ = [
     "C4",
     "C4_BREAKS",
@@ -40,6 +42,7 @@ __all__ = [
     "LINEAR",
     "NREF",
     "POLY",
+    "REF",
     "REF_NAMES",
     "ROW",
     "c4_row",
@@ -51,14 +54,18 @@ __all__ = [
     "min_jerk_row",
 ]
 
-REF_NAMES = (
-    "x_ref", "y_ref", "z_ref", "psi_ref",
-    "vx_ref", "vy_ref", "vz_ref", "dpsi_ref",
-    "ax_ref", "ay_ref", "az_ref", "ddpsi_ref",
-)  # fmt: skip
-"""Reference outputs: position [m] and yaw [rad], their rates and accelerations."""
-
-NREF = 12
+REF = Layout("reference", [
+    ("x_ref", 1, "m"), ("y_ref", 1, "m"), ("z_ref", 1, "m"), ("psi_ref", 1, "rad"),
+    ("vx_ref", 1, "m/s"), ("vy_ref", 1, "m/s"), ("vz_ref", 1, "m/s"), ("dpsi_ref", 1, "rad/s"),
+    ("ax_ref", 1, "m/s^2"), ("ay_ref", 1, "m/s^2"), ("az_ref", 1, "m/s^2"), ("ddpsi_ref", 1, "rad/s^2"),
+])  # fmt: skip
+"""The reference array every controller reads: position [m] and yaw [rad], their rates and
+accelerations (``REF_*`` offsets)."""
+REF_NAMES = REF.names
+(REF_X, REF_Y, REF_Z, REF_PSI, REF_VX, REF_VY, REF_VZ, REF_DPSI, REF_AX, REF_AY, REF_AZ, REF_DDPSI) = REF.at(
+    *REF.field_names
+)
+NREF = REF.size
 ROW = 27
 POLY = 0
 EIGHT = 1
