@@ -191,11 +191,17 @@ def test_reproduce_interrupted_leaves_the_old_report_and_no_process(tmp_path):
     out.mkdir()
     (out / "report.html").write_text("the old report")
 
-    def spawned() -> set[str]:
-        pgrep = ["pgrep", "-f", "multiprocessing.spawn import spawn_main"]
+    def children(pid: int) -> set[str]:  # this reproduce's own side processes (not other tests')
+        pgrep = ["pgrep", "-P", str(pid)]
         return set(subprocess.run(pgrep, capture_output=True, text=True).stdout.split())
 
-    before = spawned()
+    def alive(pid: str) -> bool:
+        try:
+            state = Path(f"/proc/{pid}/status").read_text()
+        except OSError:
+            return False
+        return "State:\tZ" not in state  # a zombie has exited
+
     exe = Path(sys.executable).with_name("slung")
     proc = subprocess.Popen([str(exe), "reproduce", "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)  # fmt: skip
@@ -203,7 +209,8 @@ def test_reproduce_interrupted_leaves_the_old_report_and_no_process(tmp_path):
     deadline = time.monotonic() + 120
     while not (building / "robustness").exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert (building / "animations" / ".runs").exists() and spawned() - before  # the GIFs' process
+    kids = children(proc.pid)
+    assert (building / "animations" / ".runs").exists() and kids  # the GIFs' process
     proc.send_signal(signal.SIGINT)
     t0 = time.monotonic()
     _, err = proc.communicate(timeout=30)
@@ -213,7 +220,8 @@ def test_reproduce_interrupted_leaves_the_old_report_and_no_process(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
     assert [p.name for p in out.iterdir()] == ["report.html"]
     assert (out / "report.html").read_text() == "the old report"
-    assert spawned() - before == set()
+    time.sleep(0.2)
+    assert not [k for k in kids if alive(k)]
 
 
 def test_a_mistyped_scenario_name_gets_a_suggestion_not_a_list():
