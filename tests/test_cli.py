@@ -249,8 +249,18 @@ def test_the_scenario_listing_keeps_one_column_for_long_names():
 
 
 def test_the_default_output_folders_are_ignored_by_git():
-    ignored = (Path(__file__).parents[1] / ".gitignore").read_text().split()
-    assert {"runs/", "sweeps/", "report/"} <= set(ignored)
+    """The users' output folders at the root are ignored, and nothing of the package is (a
+    ``sweeps/`` rule once hid the bundled sweeps from git)."""
+    root = Path(__file__).parents[1]
+    ignored = (root / ".gitignore").read_text().split()
+    assert {"/runs/", "/sweeps/", "/report/"} <= set(ignored)
+    git = subprocess.run(["git", "-C", str(root), "rev-parse", "--is-inside-work-tree"], capture_output=True)
+    if git.returncode != 0:
+        pytest.skip("not a git checkout")
+    for path, want in (("runs/a", 0), ("sweeps/my/x", 0), ("report/report.html", 0),
+                       ("src/slung/scenarios/sweeps/real-tolerance.toml", 1)):  # fmt: skip
+        res = subprocess.run(["git", "-C", str(root), "check-ignore", "-q", path])
+        assert res.returncode == want, (path, res.returncode)
 
 
 def test_reproduce_refuses_to_replace_a_folder_that_is_not_a_report(tmp_path):
