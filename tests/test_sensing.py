@@ -208,7 +208,22 @@ def test_no_two_fields_of_any_layout_overlap_and_every_logged_signal_has_a_unit(
         assert not lay.overlaps(), (lay.array, lay.overlaps())
         offsets = sorted((f.offset, f.stop) for f in lay.fields.values())
         assert all(a[1] == b[0] for a, b in itertools.pairwise(offsets)), lay.array  # no gap
-    ds = slung.simulate(_square(2.0, **REAL)).dataset
+    # the arrays the builders fill are the size their layouts declare (a builder writing a
+    # field its layout lacks, or a layout the kernels outgrew, fails here)
+    from slung.control.flc import FLC_PARAMS, FLC_STATE, FLCController
+    from slung.plant.actuators import ACT_PARAMS, NAS, ActuatorsSpec, actuator_arrays
+    from slung.sensing.ekf import ESTIMATOR_PARAMS, ESTIMATOR_STATE
+    from slung.sensing.sensors import SENSOR_PARAMS
+
+    sc = _square(2.0, **REAL)
+    prep = prepare(sc)
+    assert prep.model.p.size == ix.PARAMS.size and prep.state.x.size == ix.STATE.size
+    assert prep.model.act.size == ACT_PARAMS.size and prep.model.sens.size == SENSOR_PARAMS.size
+    assert prep.model.est.size == ESTIMATOR_PARAMS.size and prep.state.xe.size > ESTIMATOR_STATE.size
+    assert actuator_arrays(ActuatorsSpec(latency=0.003), prep.model.p, 1e-3)[1].size == NAS + 4 * 3
+    f = FLCController(sc.nominal_params, sc.controller.gains, sc.control_period)
+    assert f.parameters().size == FLC_PARAMS.size and f.init(sc.nominal_params).size == FLC_STATE.size
+    ds = slung.simulate(sc).dataset
     missing = [v for v in ds.data_vars if not ds[v].attrs.get("units")]
     assert not missing, missing
 

@@ -76,3 +76,15 @@ class ControllerSpec(BaseModel):
     def build(self, nominal: Params, control_period: float, failure: RotorFailureInfo | None) -> Controller:
         """The controller on its nominal parameters (``failure``: the scenario's rotor failure)."""
         return self.controller(nominal, self.gains, control_period)
+
+
+NOMINAL_FIELDS = (
+    ("M", 1, "kg"),  # total mass m + m_L
+    ("g", 1, "m/s^2"),
+    ("Ixx", 1, "kg m^2"),
+    ("Iyy", 1, "kg m^2"),
+    ("Izz", 1, "kg m^2"),
+    ("k_t", 1, "N s/m"),
+    ("k_r", 1, "N m s/rad"),
+)
+"""The nominal model a built-in's parameter array starts with (``slung.layout`` fields)."""

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from slung.control.base import ControllerSpec
+from slung.control.base import NOMINAL_FIELDS, ControllerSpec
 from slung.control.kernel import KernelController
 from slung.layout import Layout
 from slung.params import Params
@@ -70,14 +70,7 @@ __all__ = [
 FLC_PARAMS = Layout(
     "flc params",
     [
-        # the nominal model
-        ("M", 1, "kg"),  # total mass m + m_L
-        ("g", 1, "m/s^2"),
-        ("Ixx", 1, "kg m^2"),
-        ("Iyy", 1, "kg m^2"),
-        ("Izz", 1, "kg m^2"),
-        ("k_t", 1, "N s/m"),
-        ("k_r", 1, "N m s/rad"),
+        *NOMINAL_FIELDS,  # the nominal model
         ("I_r", 1, "kg m^2"),
         ("b", 1, "N s^2/rad^2"),
         ("thrust_max", 1, "N"),
@@ -125,14 +118,19 @@ YAW_AUTHORITY_SHARE = 0.4
 """Share of the hover yaw torque d M g that the yaw reference's acceleration may ask for by
 default; the rest is left to the yaw feedback and the rotational drag (docs/controllers.md)."""
 
+FILTER_FIELDS = (
+    ("init", 1, "-"),  # 1 once the command filters are initialised
+    ("phi_f", 1, "rad"),  # command filter of phi_d: value, rate
+    ("dphi_f", 1, "rad/s"),
+    ("theta_f", 1, "rad"),  # command filter of theta_d
+    ("dtheta_f", 1, "rad/s"),
+)
+"""The tilt command filters' memory, first in the FLC's state and the NN-FLC's."""
+
 FLC_STATE = Layout(
     "flc state",
     [
-        ("init", 1, "-"),  # 1 once the command filters are initialised
-        ("phi_f", 1, "rad"),  # command filter of phi_d: value, rate
-        ("dphi_f", 1, "rad/s"),
-        ("theta_f", 1, "rad"),  # command filter of theta_d
-        ("dtheta_f", 1, "rad/s"),
+        *FILTER_FIELDS,
         ("T_prev", 4, "N"),  # previous thrusts, for the gyro estimate
         ("psi_f", 1, "rad"),  # yaw filter
         ("dpsi_f", 1, "rad/s"),

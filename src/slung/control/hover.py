@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
-from slung.control.base import ControllerSpec
+from slung.control.base import NOMINAL_FIELDS, ControllerSpec
 from slung.control.kernel import KernelController
 from slung.layout import Layout
 from slung.params import Params
@@ -41,13 +41,7 @@ __all__ = ["NCP_HOVER", "HoverController", "HoverGains", "HoverSpec", "hover_ste
 HOVER_PARAMS = Layout(
     "hover params",
     [
-        ("M", 1, "kg"),  # total mass m + m_L
-        ("g", 1, "m/s^2"),
-        ("Ixx", 1, "kg m^2"),
-        ("Iyy", 1, "kg m^2"),
-        ("Izz", 1, "kg m^2"),
-        ("k_t", 1, "N s/m"),
-        ("k_r", 1, "N m s/rad"),
+        *NOMINAL_FIELDS,
         ("tau_x0", 1, "N m"),  # static hook moment m_L g (R_H x e3), x and y
         ("tau_y0", 1, "N m"),
         ("kp_xy", 1, "1/s^2"),

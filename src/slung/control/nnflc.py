@@ -90,11 +90,7 @@ NCP_NN = NNFLC_PARAMS.size
 NNFLC_STATE = Layout(
     "nnflc state",
     [
-        ("init", 1, "-"),  # 1 once the command filters are initialised
-        ("phi_f", 1, "rad"),  # command filter of phi_d: value, rate
-        ("dphi_f", 1, "rad/s"),
-        ("theta_f", 1, "rad"),  # command filter of theta_d
-        ("dtheta_f", 1, "rad/s"),
+        *flc.FILTER_FIELDS,
         ("u_prev", 1, "N"),  # previous thrust
         ("psi_f", 1, "rad"),  # yaw filter
         ("dpsi_f", 1, "rad/s"),

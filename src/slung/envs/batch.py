@@ -47,7 +47,7 @@ from slung.plant.actuators import actuator_arrays
 from slung.plant.model import params_array
 from slung.scenarios.schema import Limits
 from slung.sensing.ekf import E_ON, X_XH, estimator_arrays
-from slung.sensing.sensors import NMEAS, S_ENC_LAT, S_IMU_LAT, S_POS_LAT, sensor_arrays
+from slung.sensing.sensors import NMEAS, latency_steps, sensor_arrays
 from slung.simulation.loop import LIM
 from slung.simulation.step import LIM_ATT, LIM_BOUND, LIM_CABLE
 from slung.wind import WindField
@@ -125,7 +125,7 @@ class EnvBatch:
         self._still = WindField(None, 1.0, config.dt)  # a row's steady wind is in its plant array
         # sensors and the EKF (off: zero-width rows the kernel never reads)
         self.sp, ss = sensor_arrays(config.sensors, config.dt)
-        lat = int(max(self.sp[S_IMU_LAT], self.sp[S_POS_LAT], self.sp[S_ENC_LAT]))
+        lat = latency_steps(self.sp)
         self._lat = lat
         self.ep, xe = estimator_arrays(
             config.estimator, self._p0, np.zeros(ix.NX), ast, self.sp, lat, config.dt

@@ -22,7 +22,7 @@ from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.coupled import deriv_h
 from slung.sensing.ekf import E_ON, X_XH, ekf_correct, ekf_predict
-from slung.sensing.sensors import sense
+from slung.sensing.sensors import imu_due, sense
 from slung.simulation.step import NSTEP, STEP_SCRATCH, flight_step
 from slung.status import SimStatus
 from slung.trajectory.segments import (
@@ -179,7 +179,8 @@ def _advance_row(
         ti = t[i]
         if estimating:
             k = round(ti / dt)
-            deriv_h(x, step_s[_SU : _SU + 4], s[_HR], p, s[_XD : _XD + ix.NX])
+            if imu_due(sp, k):  # the accelerometer's: the acceleration under the inputs held now
+                deriv_h(x, step_s[_SU : _SU + 4], s[_HR], p, s[_XD : _XD + ix.NX])
             sense(sp, ss, meas, k, x, s[_XD : _XD + ix.NX], p)
             ekf_correct(ep, xe, sp, meas, k)
             for j in range(ix.NX):

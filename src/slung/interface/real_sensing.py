@@ -8,7 +8,7 @@ import html
 import math
 import os
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -70,16 +70,17 @@ ESTIMATED = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "
              "phiL", "thetaL", "dphiL", "dthetaL")  # fmt: skip
 
 
-def estimate_errors() -> tuple[list[str], list[list[str]]]:
+def estimate_errors(flown: Mapping | None = None) -> tuple[list[str], list[list[str]]]:
     """(head, rows): the RMS of estimate minus truth of every state over the flight, for the
-    bundled square on real sensors with and without the hook encoder (angles in degrees)."""
+    bundled square on real sensors with and without the hook encoder (angles in degrees);
+    ``flown``: results already simulated, by name (``slung reproduce`` has flown both)."""
     from slung.plant import layout as ix
     from slung.simulation import simulate
 
     head = ["scenario"] + [f"{n} [{_unit(ix.STATE.units[n])}]" for n in ESTIMATED]
     rows = []
     for name in ("square-flc-load-real", "square-flc-load-real-noencoder"):
-        ds = simulate(load(name)).dataset
+        ds = (flown[name] if flown and name in flown else simulate(load(name))).dataset
         row = [name]
         for n in ESTIMATED:
             e = float(np.sqrt(np.mean((ds[f"{n}_est"] - ds[n]).values ** 2)))
@@ -241,9 +242,10 @@ def _chart(ds: xr.Dataset, path: Path) -> Path:
 
 
 def real_section(
-    out: Path, progress: Callable[[int, int], None] | None = None
+    out: Path, progress: Callable[[int, int], None] | None = None, flown: Mapping | None = None
 ) -> tuple[str, str, list[Path]]:
-    """Run the comparison and the tolerance sweep into ``out``; (markdown, html, figures)."""
+    """Run the comparison and the tolerance sweep into ``out``; (markdown, html, figures).
+    ``flown``: bundled results already simulated, by name (reused, not flown again)."""
     from slung.sweep import load_sweep_spec, run_sweep
 
     rows = _comparison()
@@ -269,7 +271,7 @@ def real_section(
         "which every run ended ok, per sensor-noise scale (0, 40 and 80 ms; — : not even "
         "with ideal rotors):\n\n" + _md(t_head, t_body)
     )
-    e_head, e_rows = estimate_errors()
+    e_head, e_rows = estimate_errors(flown)
     md += "\n### The estimate's error per state\n\nRMS of estimate minus truth over the whole flight:\n\n"
     md += _md(e_head, e_rows)
     doc = f"<p>{html.escape(INTRO)}</p>{_html(head, body)}<p>{html.escape(text)}</p>"

@@ -334,7 +334,7 @@ def _write_all(
         rob_figures += figs
     nn_md, nn_html, nn_figures = nn_section(out, lambda done, total: stage("the NN-FLC study", done, total))
     real_md, real_html, real_figures = real_section(
-        out / "real", lambda done, total: stage("real rotors and sensors", done, total)
+        out / "real", lambda done, total: stage("real rotors and sensors", done, total), results
     )
     summary = {}
     n_sections = len(names) + sum(

@@ -48,7 +48,7 @@ ACT_PARAMS = Layout("actuator params", [
     ("omega_max", 1, "rad/s"), ("slew_max", 1, "rad/s^2"), ("n_latency", 1, "steps"),
     ("decay", 1, "-"),  # exp(-dt / tau_motor)
 ])  # fmt: skip
-A_ON, A_TAU, A_KF, A_KM, A_WMAX, A_SLEW, A_NLAT, A_DECAY = ACT_PARAMS.at(
+AC_ON, AC_TAU, AC_KF, AC_KM, AC_WMAX, AC_SLEW, AC_NLAT, AC_DECAY = ACT_PARAMS.at(
     "on", "tau_motor", "k_f", "k_m", "omega_max", "slew_max", "n_latency", "decay"
 )
 NACT = ACT_PARAMS.size
@@ -73,14 +73,14 @@ def actuator_arrays(spec: ActuatorsSpec | None, p: np.ndarray, dt: float) -> tup
     w_max = spec.omega_max if spec.omega_max is not None else math.sqrt(p[P_TMAX] / k_f)
     n_lat = round(spec.latency / dt)
     a = np.zeros(NACT)
-    a[A_ON] = 1.0
-    a[A_TAU] = spec.tau_motor
-    a[A_KF] = k_f
-    a[A_KM] = k_m
-    a[A_WMAX] = w_max
-    a[A_SLEW] = spec.slew_max
-    a[A_NLAT] = float(n_lat)
-    a[A_DECAY] = math.exp(-dt / spec.tau_motor) if spec.tau_motor > 0.0 else 0.0
+    a[AC_ON] = 1.0
+    a[AC_TAU] = spec.tau_motor
+    a[AC_KF] = k_f
+    a[AC_KM] = k_m
+    a[AC_WMAX] = w_max
+    a[AC_SLEW] = spec.slew_max
+    a[AC_NLAT] = float(n_lat)
+    a[AC_DECAY] = math.exp(-dt / spec.tau_motor) if spec.tau_motor > 0.0 else 0.0
     return a, np.zeros(NAS + 4 * n_lat)
 
 
@@ -88,8 +88,8 @@ def actuator_arrays(spec: ActuatorsSpec | None, p: np.ndarray, dt: float) -> tup
 def actuate(a: np.ndarray, s: np.ndarray, p: np.ndarray, dt: float, thrusts: np.ndarray) -> float:
     """Turn the commanded thrusts (in ``thrusts``) into the rotors' thrusts this step, in place;
     returns the net rotor angular momentum I_r sum s_i Omega_i [kg m^2/s] (the yaw-torque
-    correction is :func:`reaction_torque_excess`). Only called with ``a[A_ON] = 1``."""
-    n_lat = int(a[A_NLAT])
+    correction is :func:`reaction_torque_excess`). Only called with ``a[AC_ON] = 1``."""
+    n_lat = int(a[AC_NLAT])
     if n_lat > 0:  # the ring holds the last n_lat commands; the oldest goes out, this one in
         j = NAS + 4 * int(s[AS_HEAD])
         for i in range(4):
@@ -101,8 +101,8 @@ def actuate(a: np.ndarray, s: np.ndarray, p: np.ndarray, dt: float, thrusts: np.
             for k in range(n_lat):
                 for i in range(4):
                     s[NAS + 4 * k + i] = thrusts[i]
-    k_f = a[A_KF]
-    w_max = a[A_WMAX]
+    k_f = a[AC_KF]
+    w_max = a[AC_WMAX]
     h = 0.0
     for i in range(4):
         tc = thrusts[i]
@@ -115,8 +115,8 @@ def actuate(a: np.ndarray, s: np.ndarray, p: np.ndarray, dt: float, thrusts: np.
             w = wc  # the run starts with the rotors at their first commanded speed
         else:
             w0 = s[AS_OMEGA + i]
-            w = wc + (w0 - wc) * a[A_DECAY]  # exact first-order lag over dt
-            dw = a[A_SLEW] * dt
+            w = wc + (w0 - wc) * a[AC_DECAY]  # exact first-order lag over dt
+            dw = a[AC_SLEW] * dt
             w = min(w0 + dw, max(w0 - dw, w))
         s[AS_OMEGA + i] = w
         thrusts[i] = k_f * w * abs(w)
@@ -128,7 +128,7 @@ def actuate(a: np.ndarray, s: np.ndarray, p: np.ndarray, dt: float, thrusts: np.
 @njit(cache=True, error_model="numpy", inline="always")
 def reaction_torque_excess(a: np.ndarray, p: np.ndarray, thrusts: np.ndarray) -> float:
     """The yaw torque [N m] the rotors give beyond the mixer's -s_i d T_i when k_m != d k_f."""
-    ratio = a[A_KM] / a[A_KF] - p[P_D]
+    ratio = a[AC_KM] / a[AC_KF] - p[P_D]
     if ratio == 0.0:
         return 0.0
     e = 0.0

@@ -27,7 +27,7 @@ from numba import njit
 
 from slung.layout import Layout
 from slung.plant import layout as ix
-from slung.plant.actuators import A_ON, actuate, reaction_torque_excess
+from slung.plant.actuators import AC_ON, actuate, reaction_torque_excess
 from slung.plant.coupled import deriv_h
 from slung.plant.integrate import rk4_step
 from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
@@ -167,7 +167,7 @@ def ekf_predict(ep: np.ndarray, es: np.ndarray, act: np.ndarray, cmd: np.ndarray
             thr[i] = min(p[ix.P_TMAX], max(p[ix.P_TLO + i], cmd[i]))
     else:
         unmix_into(p, cmd, es[X_ZERO : X_ZERO + 4], thr)
-    if act[A_ON] != 0.0:
+    if act[AC_ON] != 0.0:
         n_hist = int(ep[E_NHIST])
         h_rot = actuate(act, es[X_HIST + n_hist * ix.NX :], p, dt, thr)
         mix_into(p, thr, u)

@@ -24,7 +24,10 @@ from slung.plant.coupled import rotation_entries
 from slung.sensing.noise import RNG_WIDTH, normal, seed_stream
 from slung.sensing.spec import SensorsSpec
 
-__all__ = ["MEAS", "SENSOR_PARAMS", "SENSOR_STATE", "hook_angles", "sense", "sensor_arrays"]
+__all__ = [
+    "MEAS", "SENSOR_PARAMS", "SENSOR_STATE", "hook_angles", "imu_due", "latency_steps", "sense",
+    "sensor_arrays",
+]  # fmt: skip
 
 SENSOR_PARAMS = Layout("sensor params", [
     ("imu_on", 1, "-"), ("imu_every", 1, "steps"), ("gyro_sd", 1, "rad/s"), ("accel_sd", 1, "m/s^2"),
@@ -76,6 +79,17 @@ M_IMU_NEW, M_GYRO, M_ACC, M_IMU_AGE = MEAS.at("imu_new", "gyro", "accel", "imu_a
 M_POS_NEW, M_POS, M_VEL, M_ATT, M_POS_AGE = MEAS.at("pos_new", "pos", "vel", "att", "pos_age")
 M_ENC_NEW, M_ENC, M_ENC_AGE = MEAS.at("enc_new", "enc", "enc_age")
 NMEAS = MEAS.size
+
+
+def latency_steps(sp: np.ndarray) -> int:
+    """The longest of the sensors' latencies [steps] (the estimator keeps that much history)."""
+    return int(max(sp[S_IMU_LAT], sp[S_POS_LAT], sp[S_ENC_LAT]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def imu_due(sp: np.ndarray, k: int) -> bool:
+    """Whether the IMU samples at step k (the caller then gives :func:`sense` the derivative)."""
+    return sp[S_IMU_ON] != 0.0 and k % int(sp[S_IMU_EVERY]) == 0
 
 
 def _steps(seconds: float, dt: float, what: str) -> int:

@@ -29,12 +29,11 @@ from slung.control.antiswing import A_ON, A_SHAPER, shape_input, shape_reference
 from slung.control.dispatch import controller_step
 from slung.layout import Layout
 from slung.plant import layout as ix
-from slung.plant.actuators import A_ON as ACT_ON
-from slung.plant.actuators import AS_OMEGA
+from slung.plant.actuators import AC_ON, AS_OMEGA
 from slung.plant.coupled import deriv_h, load_force_into
 from slung.plant.rotors import CLIP_TOL, net_rotor_momentum
 from slung.sensing.ekf import E_ON, NE, X_P, X_XH, ekf_correct, ekf_predict
-from slung.sensing.sensors import sense
+from slung.sensing.sensors import imu_due, sense
 from slung.simulation.step import (
     LIM_TRACK,
     LIMITS,
@@ -250,7 +249,8 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         t = k * dt
         if estimating and es[ES_SENSED] != k + 1:  # measure, then correct the estimate
             es[ES_SENSED] = k + 1
-            deriv_h(x, u, es[ES_HROT], p, s.xd)  # the acceleration under the inputs held now
+            if imu_due(sens, k):  # the acceleration under the inputs held now (the accelerometer's)
+                deriv_h(x, u, es[ES_HROT], p, s.xd)
             sense(sens, ss, meas, k, x, s.xd, p)
             ekf_correct(est, xe, sens, meas, k)
             for i in range(ix.NX):
@@ -270,7 +270,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                 else:
                     _STEP(kind, c, cstate, t, xc, ref, cmd, aux)
         clipped = command_rotors(p, fail_time, t, cmd, False, thrusts, failed)
-        if act[ACT_ON] != 0.0:  # the actuators' stage: rotor lag (or the ideal rotors)
+        if act[AC_ON] != 0.0:  # the actuators' stage: rotor lag (or the ideal rotors)
             h_rot = lagged_rotors(act, ast, p, dt, thrusts, failed, u)
         else:
             h_rot = ideal_rotors(p, thrusts, u)

@@ -25,8 +25,8 @@ from slung.plant.actuators import actuator_arrays
 from slung.plant.load import to_hook_angles
 from slung.plant.model import load_positions, params_array, with_disturbance
 from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
-from slung.sensing.ekf import E_ON, NE, X_XH, estimator_arrays
-from slung.sensing.sensors import NMEAS, S_ENC_LAT, S_IMU_LAT, S_POS_LAT, sensor_arrays
+from slung.sensing.ekf import E_ON, X_XH, estimator_arrays
+from slung.sensing.sensors import NMEAS, latency_steps, sensor_arrays
 from slung.simulation.loop import (
     ES_DONE,
     ES_K,
@@ -37,6 +37,7 @@ from slung.simulation.loop import (
     ES_SAT_N,
     ES_STATUS,
     ES_TRK_MAX,
+    LOGS,
     NES,
     Logs,
     LoopState,
@@ -119,7 +120,7 @@ def build_reference(sc: Scenario) -> Reference:
 ESTIMATE_UNITS = {**ix.STATE.units, "b_gx": "rad/s", "b_gy": "rad/s", "b_gz": "rad/s",
                   "b_ax": "m/s^2", "b_ay": "m/s^2", "b_az": "m/s^2"}  # fmt: skip
 """The EKF's 22 states and their units (the plant's 16, then the IMU's biases)."""
-LOG_FLOATS = 1 + ix.NX + 4 + 4 + 3 + 12 + NAUX + 2 + 6 + 4 + ix.NX + NE
+LOG_FLOATS = LOGS.size - LOGS.fields["aux"].width + NAUX
 """float64 values logged per sample (time, state, inputs, thrusts, load force, reference,
 controller outputs, anti-swing corrections, air at the vehicle and the load)."""
 
@@ -192,11 +193,6 @@ class Prepared:
         return self.state.es[ES_DONE] != 0.0
 
 
-def _latency_steps(sens: np.ndarray) -> int:
-    """The longest latency of the sensors, in steps (the estimator keeps that much history)."""
-    return int(max(sens[S_IMU_LAT], sens[S_POS_LAT], sens[S_ENC_LAT]))
-
-
 def _limits_array(lim: Limits) -> np.ndarray:
     """The limits array (``simulation.step.LIMITS``: its fields are Limits' names)."""
     return np.array([float(getattr(lim, name)) for name in LIMITS.field_names])
@@ -239,7 +235,7 @@ def prepare(
     act, ast = actuator_arrays(sc.actuators, p, dt)
     sens, ss = sensor_arrays(sc.sensors, dt)
     est, xe = estimator_arrays(
-        sc.estimator, params_array(sc.nominal_params), x, ast, sens, _latency_steps(sens), dt
+        sc.estimator, params_array(sc.nominal_params), x, ast, sens, latency_steps(sens), dt
     )
     model = Model(
         p, c, np.ascontiguousarray(ref.table, dtype=float), fail_time, _limits_array(sc.limits),

@@ -30,7 +30,7 @@ from numba import njit
 
 from slung.layout import Layout
 from slung.plant import layout as ix
-from slung.plant.actuators import A_ON, actuate, reaction_torque_excess
+from slung.plant.actuators import AC_ON, actuate, reaction_torque_excess
 from slung.plant.coupled import load_height, load_kinematics
 from slung.plant.integrate import rk4_step
 from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
@@ -221,7 +221,7 @@ def flight_step(
     (``STEP_SCRATCH``): returns (status code or -1, 1 if the command was not delivered)."""
     thrusts, u, failed, kin = s[_THR : _THR + 4], s[_U : _U + 4], s[_FAILED : _FAILED + 4], s[_KIN : _KIN + 6]
     clipped = command_rotors(p, fail_time, t, cmd, direct, thrusts, failed)
-    if act[A_ON] != 0.0:
+    if act[AC_ON] != 0.0:
         h_rot = lagged_rotors(act, ast, p, dt, thrusts, failed, u)
     else:
         h_rot = ideal_rotors(p, thrusts, u)
