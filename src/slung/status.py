@@ -24,6 +24,8 @@ class SimStatus(IntEnum):
     THRUST_INFEASIBLE = 11
     TRACKING_LOST = 12
     SATURATED = 13
+    DELIVERED = 14
+    NOT_DELIVERED = 15
 
     def __str__(self) -> str:  # IntEnum would print the number
         return self.name
@@ -36,8 +38,9 @@ class SimStatus(IntEnum):
     @property
     def ok(self) -> bool:
         """True for a run whose task succeeded: it completed, landed or set its load down, and
-        neither lost its reference (TRACKING_LOST) nor ran out of thrust authority (SATURATED)."""
-        return self in (SimStatus.COMPLETED, SimStatus.LANDED, SimStatus.LOAD_SET_DOWN)
+        neither lost its reference (TRACKING_LOST) nor ran out of thrust authority (SATURATED); a
+        set-down task succeeds when DELIVERED."""
+        return self in (SimStatus.COMPLETED, SimStatus.LANDED, SimStatus.LOAD_SET_DOWN, SimStatus.DELIVERED)
 
 
 _MESSAGES = {
@@ -48,8 +51,8 @@ _MESSAGES = {
         "(see the touchdown limits in docs/engine.md)."
     ),
     SimStatus.LOAD_GROUND_STRIKE: (
-        "The slung load reached the ground; the model has no slack cable or resting load, "
-        "so the run stops here."
+        "The slung load hit the ground faster than limits.load_set_down_vz (with the legacy rod "
+        "cable: reached the ground at all): struck."
     ),
     SimStatus.DIVERGED: (
         "The state became non-finite or unbounded: the simulation diverged "
@@ -59,7 +62,15 @@ _MESSAGES = {
     SimStatus.CABLE_LIMIT: "A load angle exceeded the cable-angle limit: the load swung out of bounds.",
     SimStatus.LOAD_SET_DOWN: (
         "The slung load was set down on the ground gently (slower than limits.load_set_down_vz); "
-        "the model has no slack cable, so the run stops here."
+        "the legacy rod cable cannot go slack, so the run stops here (cable.model = 'rod')."
+    ),
+    SimStatus.DELIVERED: (
+        "The load was set down gently within the tolerance of its spot and left there on a slack "
+        "cable: delivered."
+    ),
+    SimStatus.NOT_DELIVERED: (
+        "The flight ended well, but the load was not left at rest on its set-down spot "
+        "(see the status reason and the cable metrics)."
     ),
     SimStatus.FAULT_UNRECOVERABLE: (
         "After the rotor failure the fault-tolerant controller needed negative roll torque, "

@@ -37,7 +37,15 @@ from slung.params import Params
 from slung.plant import layout as ix
 from slung.trajectory.segments import REF_AX, REF_AY, REF_VX, REF_VY, REF_X, REF_Y, evaluate_into
 
-__all__ = ["METHODS", "PRESETS", "AntiSwing", "AntiSwingSpec", "shape_input", "shape_reference"]
+__all__ = [
+    "METHODS",
+    "PRESETS",
+    "AntiSwing",
+    "AntiSwingSpec",
+    "hold_reference",
+    "shape_input",
+    "shape_reference",
+]
 
 METHODS = ("tdf", *SHAPERS)
 """tdf: the delayed feedback; zv, zvd, ei: input shapers of the reference."""
@@ -222,6 +230,16 @@ def shape_input(
     ref[REF_VY] = svy
     ref[REF_AX] = sax
     ref[REF_AY] = say
+
+
+@njit(cache=True, error_model="numpy")
+def hold_reference(cor: np.ndarray, ref: np.ndarray) -> None:
+    """Add the delayed feedback's last correction ``cor`` to ``ref`` without recording a sample:
+    the feedback holds while the cable does not carry the load (the hybrid cable)."""
+    ref[REF_X] += cor[0]
+    ref[REF_Y] += cor[1]
+    ref[REF_VX] += cor[2]
+    ref[REF_VY] += cor[3]
 
 
 @njit(cache=True, error_model="numpy")

@@ -97,6 +97,7 @@ FLC_PARAMS = Layout(
         ("Ki", 1, "1/s^3"),
         ("Ki_z", 1, "1/s^3"),
         ("integral_max", 1, "m/s^2"),
+        ("u_min", 1, "N"),  # least total thrust: -4 thrust_reverse_max with four reversible rotors, else 0
     ],
 )
 """The FLC's parameter array (nominal model + gains); other controllers extend it."""
@@ -111,7 +112,7 @@ F_GINV, F_SPIN, F_LAM, F_KV = FLC_PARAMS.at("Ginv", "spin", "Lambda", "K_v")
     "v_max", "vz_max", "filter_omega", "tilt_rate_max", "tilt_acc_max", "ts", "mass_free_outer"
 )
 (F_YRATE, F_YACC) = FLC_PARAMS.at("yaw_rate_max", "yaw_acc_max")
-(F_KI, F_KIZ, F_IMAX) = FLC_PARAMS.at("Ki", "Ki_z", "integral_max")
+(F_KI, F_KIZ, F_IMAX, F_UMIN) = FLC_PARAMS.at("Ki", "Ki_z", "integral_max", "u_min")
 NCP_FLC = FLC_PARAMS.size
 
 YAW_AUTHORITY_SHARE = 0.4
@@ -477,7 +478,7 @@ def flc_step(
     ai_y = c[F_KI] * state[S_IY]
     ai_z = c[F_KIZ] * state[S_IZ]
     nu_z = altitude_force(c, x, ref, sign, c[F_M] * ai_z)
-    u = max(nu_z / cphcth, 0.0)  # U3: u = F_z / (c_phi c_theta)
+    u = max(nu_z / cphcth, c[F_UMIN])  # U3: u = F_z / (c_phi c_theta); < 0 on reversible rotors only
     phi_d, theta_d = outer_loop(c, x, ref, u, nu_z, ai_x, ai_y)
     if state[S_INIT] == 0.0:
         state[S_INIT] = 1.0
@@ -527,6 +528,7 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
         yaw_acc = YAW_AUTHORITY_SHARE * nominal.d * nominal.total_mass * nominal.g / nominal.Izz
     c[F_YACC] = yaw_acc
     c[F_KI], c[F_KIZ], c[F_IMAX] = gains.Ki, gains.Ki_z, gains.integral_max
+    c[F_UMIN] = -4.0 * nominal.thrust_reverse_max if all(nominal.reversible) else 0.0
     return c
 
 

@@ -62,19 +62,23 @@ def rotation_entries(phi: float, theta: float, psi: float) -> tuple[float, ...]:
 
 
 @njit(cache=True, error_model="numpy")
-def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+def deriv(t: float, x: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> float:
     """State derivative of the coupled model: out[:] = f(t, x, u).
 
     x: 16 states (layout.STATE_NAMES), u: (u [N], tau_p, tau_q, tau_r [N m]),
     p: plant parameter array (layout.P_*, with the disturbance at P_DIST when P_DISTURBED).
-    With the load detached (p[P_LOAD] == 0) the load angles are frozen.
+    With the load detached (p[P_LOAD] == 0) the load angles are frozen. Returns the cable
+    tension [N] (:func:`deriv_h`).
     """
-    deriv_h(x, u, net_rotor_momentum(p, u[0], u[1], u[2], u[3]), p, out)
+    return deriv_h(x, u, net_rotor_momentum(p, u[0], u[1], u[2], u[3]), p, out)
 
 
 @njit(cache=True, error_model="numpy")
-def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.ndarray) -> None:
-    """:func:`deriv` with the net rotor momentum h_rot [kg m^2/s] given (constant over a step).
+def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.ndarray) -> float:
+    """:func:`deriv` with the net rotor momentum h_rot [kg m^2/s] given (constant over a step);
+    returns the cable tension T [N] the coupled model needs at x (negative: the rigid rod
+    pushes; 0 with the load detached): T = n . (F_e - m_L (v_dot + Q w_dot)), from the load's
+    equation m_L a_L = -m_L g e3 + D_L - T n with n . N = 0 (docs/physics.md, the hybrid cable).
 
     The disturbance (a product extension, like the extra input of python-control's pvtol
     example): the vehicle's drag acts on its air-relative velocity v - w_V, the load's on
@@ -206,7 +210,7 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
         out[ix.R] = fw2 / Izz
         out[ix.DPHIL] = 0.0
         out[ix.DTHETAL] = 0.0
-        return
+        return 0.0
 
     # Exact block elimination of M_nu nu_dot = f (docs/physics-notes.md):
     # 1. the translational block is (m + m_L) I3: its Schur complement leaves, with the reduced
@@ -256,14 +260,18 @@ def deriv_h(x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, out: np.n
     mul = mu * L
     add = (ba0 - mul * (na0 * qw0 + na1 * qw1 + na2 * qw2)) / (mul * L * cb2)
     bdd = (ba1 - mul * (nb0 * qw0 + nb1 * qw1 + nb2 * qw2)) / (mul * L)
-    out[ix.VX] = (fv0 - m_L * (qw0 + L * (na0 * add + nb0 * bdd))) / mt
-    out[ix.VY] = (fv1 - m_L * (qw1 + L * (na1 * add + nb1 * bdd))) / mt
-    out[ix.VZ] = (fv2 - m_L * (qw2 + L * (na2 * add + nb2 * bdd))) / mt
+    dvx = (fv0 - m_L * (qw0 + L * (na0 * add + nb0 * bdd))) / mt
+    dvy = (fv1 - m_L * (qw1 + L * (na1 * add + nb1 * bdd))) / mt
+    dvz = (fv2 - m_L * (qw2 + L * (na2 * add + nb2 * bdd))) / mt
+    out[ix.VX] = dvx
+    out[ix.VY] = dvy
+    out[ix.VZ] = dvz
     out[ix.P] = dp
     out[ix.Q] = dq
     out[ix.R] = dr
     out[ix.DPHIL] = add
     out[ix.DTHETAL] = bdd
+    return n0 * (fex - m_L * (dvx + qw0)) + n1 * (fey - m_L * (dvy + qw1)) + n2 * (fez - m_L * (dvz + qw2))
 
 
 @njit(cache=True, error_model="numpy")

@@ -44,7 +44,8 @@ PARAMS = Layout("plant params", [
     ("I_r", 1, "kg m^2"), ("k_t", 1, "N s/m"), ("k_r", 1, "N m s/rad"), ("g", 1, "m/s^2"),
     ("m_L", 1, "kg"), ("L", 1, "m"), ("rho", 1, "kg/m^3"), ("S_L", 1, "m^2"),
     ("hook_x", 1, "m"), ("hook_y", 1, "m"), ("hook_z", 1, "m"), ("load_drag", 1, "-"),
-    ("load_attached", 1, "-"),
+    ("load_attached", 1, "-"),  # 1.0 while the cable carries the load (coupled model); 0 slack or none
+    ("cable_model", 1, "-"),  # plant.cable: 0 rod (legacy, may push), 1 inextensible, 2 elastic
     ("l", 1, "m"), ("b", 1, "N s^2/rad^2"), ("d", 1, "m"), ("thrust_max", 1, "N"),
     ("Gamma", 16, "-"),  # 4x4 row-major: thrusts T1..T4 -> (u, tau_p, tau_q, tau_r)
     ("Gamma_inv", 16, "-"),  # 4x4 row-major: (u, tau_p, tau_q, tau_r) -> thrusts T1..T4
@@ -60,6 +61,7 @@ P_M, P_IXX, P_IYY, P_IZZ, P_IR, P_KT, P_KR, P_G = PARAMS.at(
 )
 P_ML, P_L, P_RHO, P_SL = PARAMS.at("m_L", "L", "rho", "S_L")
 P_HX, P_HY, P_HZ, P_DRAG, P_LOAD = PARAMS.at("hook_x", "hook_y", "hook_z", "load_drag", "load_attached")
+P_CABLE = PARAMS.at("cable_model")
 P_ARM, P_B, P_D, P_TMAX = PARAMS.at("l", "b", "d", "thrust_max")
 P_GAMMA, P_GINV, P_SPIN, P_TLO = PARAMS.at("Gamma", "Gamma_inv", "spin", "thrust_min")
 P_DISTURBED, P_DIST = PARAMS.at("disturbed", "disturbance")

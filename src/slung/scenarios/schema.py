@@ -21,8 +21,10 @@ from slung.control.hover import HoverSpec
 from slung.control.registry import SPECS
 from slung.params import Params, ParamsError, format_validation_error
 from slung.plant.actuators import ActuatorsSpec
+from slung.plant.cable import CableSpec
 from slung.sensing.spec import EstimatorSpec, SensorsSpec, check_sensing
 from slung.trajectory import Reference, eight, hold, route, square
+from slung.trajectory.delivery import TAKE_UP, delivery_legs
 from slung.wind import WindSpec
 
 __all__ = ["Scenario", "ScenarioError", "bundled", "describe_bundled", "did_you_mean", "load"]
@@ -46,6 +48,9 @@ class InitialState(BaseModel):
     rates: Vec3 = Field((0.0, 0.0, 0.0), description="body rates p, q, r [rad/s]")
     load_angles: Vec2 = Field((0.0, 0.0), description="phiL, thetaL [rad]")
     load_rates: Vec2 = Field((0.0, 0.0), description="dphiL, dthetaL [rad/s]")
+    load_slack: float = Field(
+        0.0, ge=0.0, description="the load starts this much nearer the hook than L, the cable slack [m]"
+    )
 
 
 ControllerSpec = Annotated[Union[SPECS], Field(discriminator="kind")]  # noqa: UP007
@@ -78,8 +83,36 @@ class HoldSpec(_TrajBase):
         return hold(self.start, self.psi, duration)
 
 
+class PickupSpec(BaseModel):
+    """The route starts with its load at rest on the ground under the vehicle and lifts it
+    (``trajectory.delivery``)."""
+
+    model_config = _STRICT
+    position: Vec2 | None = Field(
+        None, description="where the load rests (x, y) [m]; default: under the hook at the start"
+    )
+    climb_speed: float = Field(0.1, gt=0, le=2.0, description="peak climb speed through the lift-off [m/s]")
+    lift: float = Field(0.5, gt=0, description="height the load is lifted to before the route goes on [m]")
+
+
+class SetDownSpec(BaseModel):
+    """The route ends by lowering its load onto a spot on the ground, letting the cable go slack,
+    then landing beside it or climbing away (``trajectory.delivery``)."""
+
+    model_config = _STRICT
+    position: Vec2 = Field(..., description="the spot on the ground (x, y) [m]")
+    tolerance: float = Field(0.1, gt=0, description="DELIVERED: the load at rest within this of the spot [m]")
+    then: Literal["land", "climb"] = Field(
+        "land", description="after the release: land beside it, or climb away"
+    )
+    descent_speed: float = Field(0.2, gt=0, le=2.0, description="peak sink rate of the lowering leg [m/s]")
+    slack: float = Field(0.5, gt=0, description="the vehicle descends this far below the taut height [m]")
+    aside: Vec2 = Field((0.8, 0.0), description="then = land: landing point from the spot (dx, dy) [m]")
+
+
 class RouteSpec(_Plannable):
-    """Minimum-jerk legs through waypoints, a hover after each, optionally a landing."""
+    """Minimum-jerk legs through waypoints, a hover after each, optionally a landing; optionally a
+    pick-up before them and a set-down after them."""
 
     kind: Literal["route"] = "route"
     start: Vec3 = Field((0.0, 0.0, 0.0), description="start position [m]")
@@ -88,8 +121,12 @@ class RouteSpec(_Plannable):
     dwells: list[float] = Field(..., description="hover after each leg [s]")
     land_duration: float = Field(0.0, ge=0, description="final vertical landing leg [s]; 0: none")
     land_altitude: float = Field(
-        0.0, ge=0, description="CG height at touchdown [m] (with a load: L + hook drop, to set it down)"
+        0.0,
+        ge=0,
+        description="CG height at touchdown [m] (with a rod cable: L + hook drop, to set the load down)",
     )
+    pickup: PickupSpec | None = Field(None, description="start with the load on the ground and lift it")
+    set_down: SetDownSpec | None = Field(None, description="end by setting the load down on a spot")
 
     @model_validator(mode="after")
     def _check_route(self) -> RouteSpec:
@@ -98,13 +135,31 @@ class RouteSpec(_Plannable):
             raise ValueError("waypoints, leg_durations and dwells must have the same length")
         if any(not d > 0 for d in self.leg_durations) or any(d < 0 for d in self.dwells):
             raise ValueError("leg_durations must be > 0 s and dwells >= 0 s")
-        if self.land_duration == 0.0 and self.dwells[-1] < 10.0:
+        if self.set_down is not None and self.land_duration > 0.0:
+            raise ValueError("set_down ends the route (then = 'land' lands it): use land_duration = 0")
+        if self.land_duration == 0.0 and self.dwells[-1] < 10.0 and self.set_down is None:
             raise ValueError("a route must end with a hover of at least 10 s (or a landing)")
+        if (self.pickup or self.set_down) and self.plan == "load":
+            raise ValueError("pickup and set_down are planned for the vehicle: use plan = 'vehicle'")
         return self
 
-    def build(self, duration: float) -> Reference:
-        return route(self.start, self.waypoints, self.leg_durations, self.dwells, self.psi,
-                     self.t_start, self.land_duration, self.land_altitude, self.plan == "load")  # fmt: skip
+    def build(self, duration: float, hang: float | None = None) -> Reference:
+        """The reference; ``hang`` [m], the CG height at which the cable is taut with the load on
+        the ground below (L + hook drop), is needed with a pickup or a set-down."""
+        wps, durs, dws, land = self.waypoints, self.leg_durations, self.dwells, self.land_duration
+        if self.pickup is not None or self.set_down is not None:
+            if hang is None:
+                raise ValueError("trajectory: a pickup or set_down needs the cable length (hang)")
+            sd = self.set_down
+            wps, durs, dws, land = delivery_legs(
+                self.start, wps, durs, dws, hang,
+                None if self.pickup is None else (self.pickup.climb_speed, self.pickup.lift),
+                None if sd is None else (sd.position, sd.descent_speed, sd.slack, sd.then, sd.aside),
+            )  # fmt: skip
+            if sd is None:
+                land = self.land_duration
+        return route(self.start, wps, durs, dws, self.psi, self.t_start, land,
+                     self.land_altitude if self.set_down is None else 0.0, self.plan == "load")  # fmt: skip
 
 
 class SquareSpec(_Plannable):
@@ -236,6 +291,7 @@ class Scenario(BaseModel):
     estimator: EstimatorSpec = Field(
         default_factory=EstimatorSpec, description="truth or EKF (docs/sensing.md)"
     )
+    cable: CableSpec = Field(default_factory=CableSpec, description="the cable: inextensible, elastic or rod")
     report: ReportSpec = Field(default_factory=ReportSpec)
 
     @model_validator(mode="after")
@@ -255,6 +311,16 @@ class Scenario(BaseModel):
         self.controller.check_timing(self.control_period)
         if self.antiswing.enabled and not self.params.load_attached:
             raise ValueError("antiswing: enabled, but no load is attached (params.load_attached)")
+        if self.initial.load_slack > 0.0:
+            if not self.params.load_attached or self.cable.model == "rod":
+                raise ValueError(
+                    "initial.load_slack: needs a load on a cable that can go slack (cable.model = "
+                    "'inextensible' or 'elastic')"
+                )
+            if self.initial.load_slack >= self.params.L:
+                raise ValueError(
+                    f"initial.load_slack: must be less than the cable length L = {self.params.L:g} m"
+                )
         if self.initial.position[2] < 0.0:
             raise ValueError("initial.position: the vehicle cannot start below the ground (z < 0)")
         try:
@@ -267,7 +333,107 @@ class Scenario(BaseModel):
             )
         if getattr(self.trajectory, "plan", "vehicle") == "load":
             self._check_load_plan(nominal)
+        self._check_delivery(nominal)
         return self
+
+    @property
+    def hang(self) -> float:
+        """The CG height [m] at which the cable is taut with the load on the ground straight below
+        the hook of a level vehicle: L + hook drop (the plant's parameters)."""
+        return self.params.L - self.params.hook_offset[2]
+
+    @property
+    def pickup_load(self) -> tuple[float, float] | None:
+        """Where the load of a pick-up rests (x, y) [m], or None."""
+        pk = getattr(self.trajectory, "pickup", None)
+        if pk is None:
+            return None
+        if pk.position is not None:
+            return pk.position
+        hx, hy, _ = self.params.hook_offset
+        c, s_ = math.cos(self.initial.attitude[2]), math.sin(self.initial.attitude[2])
+        return (self.initial.position[0] + c * hx - s_ * hy, self.initial.position[1] + s_ * hx + c * hy)
+
+    def _check_delivery(self, nominal: Params) -> None:
+        """A pick-up or set-down needs a load, the ground, a cable that can go slack and the
+        truth; a pick-up's load under the vehicle, a set-down the vehicle can lower onto."""
+        tr = self.trajectory
+        pk, sd = getattr(tr, "pickup", None), getattr(tr, "set_down", None)
+        if pk is None and sd is None:
+            return
+        what = "trajectory.pickup" if pk is not None else "trajectory.set_down"
+        if not self.params.load_attached:
+            raise ValueError(f"{what}: no load is attached (params.load_attached)")
+        if self.cable.model == "rod":
+            raise ValueError(
+                f"{what}: the rod cable cannot go slack; use cable.model = 'inextensible' or 'elastic'"
+            )
+        if not self.limits.ground:
+            raise ValueError(f"{what}: needs the ground (limits.ground = true)")
+        if self.estimator.kind != "truth":
+            raise ValueError(
+                f"{what}: the EKF models a taut cable; fly a pickup or set_down with estimator.kind = 'truth'"
+            )
+        if not nominal.g > 0.0:
+            raise ValueError(f"{what}: needs gravity (g > 0)")
+        hang = self.hang
+        if pk is not None:
+            i = self.initial
+            if max(abs(a - b) for a, b in zip(i.position, tr.start, strict=True)) > 0.05:
+                raise ValueError(
+                    f"trajectory.pickup: the route starts at {list(tr.start)}; start the vehicle there "
+                    f"(initial.position = {list(tr.start)})"
+                )
+            if (
+                any(i.attitude[:2])
+                or any(i.velocity)
+                or any(i.rates)
+                or any(i.load_angles)
+                or any(i.load_rates)
+            ):
+                raise ValueError(
+                    "trajectory.pickup: the vehicle starts level and at rest over the load (initial "
+                    "velocity, rates, roll, pitch and load angles 0)"
+                )
+            hook_z = i.position[2] + self.params.hook_offset[2]
+            if not (0.0 < hook_z and i.position[2] < hang - TAKE_UP):
+                raise ValueError(
+                    f"trajectory.pickup: start the vehicle between {-self.params.hook_offset[2]:.3g} m and "
+                    f"{hang - TAKE_UP:.3g} m high (initial.position z = {i.position[2]:g} m), so that the "
+                    "cable to the load on the ground is slack"
+                )
+            under = self.pickup_load
+            hx, hy, _ = self.params.hook_offset
+            c, s_ = math.cos(i.attitude[2]), math.sin(i.attitude[2])
+            hook_xy = (i.position[0] + c * hx - s_ * hy, i.position[1] + s_ * hx + c * hy)
+            if math.hypot(under[0] - hook_xy[0], under[1] - hook_xy[1]) > 0.05:
+                raise ValueError(
+                    f"trajectory.pickup.position: the load at {list(under)} is not under the vehicle's hook "
+                    f"at {[round(v, 3) for v in hook_xy]}; start the vehicle over it"
+                )
+        if sd is not None:
+            carry = tr.waypoints[-1][2]
+            if carry < hang + 0.2:
+                raise ValueError(
+                    f"trajectory.set_down: the last waypoint is {carry:g} m high; the load hangs clear of "
+                    f"the ground only above {hang + 0.2:.3g} m (L + hook drop + 0.2 m), so the spot "
+                    "cannot be reached with the load hanging"
+                )
+            if sd.slack >= hang:
+                raise ValueError(f"trajectory.set_down.slack: must be below the taut height {hang:.3g} m")
+            reach = math.hypot(math.hypot(*sd.aside), hang - sd.slack + self.params.hook_offset[2])
+            if sd.then == "land" and reach >= self.params.L - 0.2:
+                raise ValueError(
+                    f"trajectory.set_down.aside: moving {math.hypot(*sd.aside):.3g} m aside {sd.slack:g} m "
+                    f"below the taut height puts the hook {reach:.3g} m from the load, and the "
+                    f"{self.params.L:g} m cable would drag it; keep it within {self.params.L - 0.2:.3g} m"
+                )
+            end = tr.build(self.duration, hang).end_time
+            if end > self.duration:
+                raise ValueError(
+                    f"duration: the set-down ends at t = {end:.1f} s, after the run's end "
+                    f"({self.duration:g} s)"
+                )
 
     def _check_sensing(self) -> None:
         check_sensing(self.sensors, self.estimator, self.dt, self.params.load_attached)

@@ -25,16 +25,32 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from slung.control.antiswing import A_ON, A_SHAPER, shape_input, shape_reference
+from slung.control.antiswing import A_ON, A_SHAPER, hold_reference, shape_input, shape_reference
 from slung.control.dispatch import controller_step
 from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.actuators import AC_ON, AS_OMEGA
-from slung.plant.coupled import deriv_h, load_force_into
+from slung.plant.cable import (
+    C_MODEL,
+    CS_GROUND,
+    CS_LIFT,
+    CS_LIFT_TMAX,
+    CS_MODE,
+    CS_PUSH,
+    CS_T,
+    CS_TMAX,
+    CS_TMIN,
+    ELASTIC,
+    TAUT,
+    cable_log,
+)
+from slung.plant.coupled import deriv_h, load_force_into, load_height
 from slung.plant.rotors import CLIP_TOL, net_rotor_momentum
 from slung.sensing.ekf import E_ON, NE, X_P, X_XH, ekf_correct, ekf_predict
 from slung.sensing.sensors import imu_due, sense
+from slung.simulation.hybrid import LIFT_WINDOW, NCW, hybrid_step
 from slung.simulation.step import (
+    LIM_GROUND,
     LIM_TRACK,
     LIMITS,
     check_limits,
@@ -107,6 +123,7 @@ class Model(NamedTuple):
     act: np.ndarray  # actuator parameters (plant.actuators.ACT_PARAMS; on = 0: ideal rotors)
     sens: np.ndarray  # sensor parameters (sensing.sensors.SENSOR_PARAMS; all off: none)
     est: np.ndarray  # estimator parameters (sensing.ekf.ESTIMATOR_PARAMS; on = 0: the truth)
+    cable: np.ndarray  # the cable's parameters (plant.cable.CABLE_PARAMS)
 
 
 class Timing(NamedTuple):
@@ -134,6 +151,7 @@ class LoopState(NamedTuple):
     meas: np.ndarray  # what the sensors delivered this step (sensing.sensors.MEAS)
     xe: np.ndarray  # the estimator's state (sensing.ekf.ESTIMATOR_STATE, ...)
     xh: np.ndarray  # (16,) what the controller is fed: the estimate (or a copy of nothing: truth)
+    cs: np.ndarray  # the hybrid cable's state and record (plant.cable.CABLE_STATE)
 
 
 class Scratch(NamedTuple):
@@ -154,16 +172,20 @@ class Scratch(NamedTuple):
     fl: np.ndarray
     w: np.ndarray
     kin: np.ndarray
+    cw: np.ndarray  # the hybrid step's scratch (simulation.hybrid.CABLE_WORK)
+    xz: np.ndarray  # (16,) the controller's input with the load entries zeroed (cable not carrying)
+    cl: np.ndarray  # (5,) the cable's logged values
 
 
 LOGS = Layout("log sample", [
     ("t", 1, "s"), ("x", ix.NX, "-"), ("u", 4, "-"), ("T", 4, "N"), ("F", 3, "N"), ("ref", NREF, "-"),
     ("aux", 1, "-"), ("cor", 2, "m"), ("wind", 6, "m/s"), ("omega", 4, "rad/s"),
-    ("xh", ix.NX, "-"), ("pdiag", NE, "-"),
+    ("xh", ix.NX, "-"), ("pdiag", NE, "-"), ("cable", 5, "-"),
 ])  # fmt: skip
 """What one logged sample holds, one field per ``Logs`` array (``aux``: the controller's
 signals, as many as it has; ``omega``: rotor speeds, with ``[actuators]`` only; ``xh``,
-``pdiag``: the estimate and its covariance's diagonal, with the EKF only)."""
+``pdiag``: the estimate and its covariance's diagonal, with the EKF only; ``cable``: tension
+[N], cable state, load position [m], ``plant.cable.cable_log``)."""
 
 
 class Logs(NamedTuple):
@@ -182,12 +204,15 @@ class Logs(NamedTuple):
     omega: np.ndarray  # (n, 4) rotor speeds [rad/s], (n, 0) with ideal rotors
     xh: np.ndarray  # (n, 16) the estimate, (n, 0) without an estimator
     pdiag: np.ndarray  # (n, 22) its covariance's diagonal, (n, 0) without
+    cable: np.ndarray  # (n, 5) tension [N], cable state, load position [m]
 
 
 def new_scratch() -> Scratch:
     """Fresh work arrays for one run."""
     nx = ix.NX
-    return Scratch(*(np.zeros(n) for n in (nx, nx, nx, nx, nx, nx, nx, NREF, NREF, 4, 4, 4, 3, 6, 6)))
+    return Scratch(
+        *(np.zeros(n) for n in (nx, nx, nx, nx, nx, nx, nx, NREF, NREF, 4, 4, 4, 3, 6, 6, NCW, nx, 5))
+    )
 
 
 def new_logs(n_log: int, n_aux: int, rotors: bool = False, estimate: bool = False) -> Logs:
@@ -198,7 +223,7 @@ def new_logs(n_log: int, n_aux: int, rotors: bool = False, estimate: bool = Fals
         np.zeros(n_log), *(np.zeros((n_log, f[n].width)) for n in ("x", "u", "T", "F", "ref")),
         np.zeros((n_log, n_aux)), np.zeros((n_log, f["cor"].width)), np.zeros((n_log, f["wind"].width)),
         np.zeros((n_log, 4 if rotors else 0)), np.zeros((n_log, ix.NX if estimate else 0)),
-        np.zeros((n_log, NE if estimate else 0)),
+        np.zeros((n_log, NE if estimate else 0)), np.zeros((n_log, f["cable"].width)),
     )  # fmt: skip
 
 
@@ -244,6 +269,10 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     sens, est, ss, meas, xe, xh = m.sens, m.est, st.ss, st.meas, st.xe, st.xh
     estimating = est[E_ON] != 0.0
     xc = xh if estimating else x  # what the controller and the anti-swing are fed
+    cp, cs, cw = m.cable, st.cs, s.cw
+    hybrid = p[ix.P_CABLE] != 0.0  # the hybrid cable (plant.cable), else the rod
+    free = hybrid and cp[C_MODEL] == ELASTIC  # always the free bodies
+    ground_on = lim[LIM_GROUND] != 0.0
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
@@ -262,20 +291,33 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
             if kind < 0 and k != k_stop:
                 break  # hand back to Python for an external controller sample
             if kind >= 0:
+                xs = xc
+                carried = (
+                    p[ix.P_LOAD] != 0.0 or not hybrid or (free and cs[CS_T] > 0.0 and cs[CS_GROUND] == 0.0)
+                )
+                if not carried:  # the cable carries nothing: the load inputs say so (zero)
+                    for i in range(ix.NX):
+                        s.xz[i] = xc[i]
+                    for i in (ix.PHIL, ix.THETAL, ix.DPHIL, ix.DTHETAL):
+                        s.xz[i] = 0.0
+                    xs = s.xz
                 if shaper[A_ON] != 0.0 and shaper[A_SHAPER] == 0.0:  # the feedback: shape a copy
                     for i in range(NREF):
                         ref_c[i] = ref[i]
-                    shape_reference(shaper, shaper_state, xc, ref_c, cor)
-                    _STEP(kind, c, cstate, t, xc, ref_c, cmd, aux)
+                    if carried:
+                        shape_reference(shaper, shaper_state, xc, ref_c, cor)
+                    else:  # held while the cable does not carry the load
+                        hold_reference(cor, ref_c)
+                    _STEP(kind, c, cstate, t, xs, ref_c, cmd, aux)
                 else:
-                    _STEP(kind, c, cstate, t, xc, ref, cmd, aux)
+                    _STEP(kind, c, cstate, t, xs, ref, cmd, aux)
         clipped = command_rotors(p, fail_time, t, cmd, False, thrusts, failed)
         if act[AC_ON] != 0.0:  # the actuators' stage: rotor lag (or the ideal rotors)
             h_rot = lagged_rotors(act, ast, p, dt, thrusts, failed, u)
         else:
             h_rot = ideal_rotors(p, thrusts, u)
         if wind[W_VARY] != 0.0:  # the disturbance stage: gusts, turbulence at the vehicle and the load
-            disturb(wind, wind_table, t, x, p, kin)
+            disturb(wind, wind_table, t, x, p, kin, cs)
         if clipped != 0:  # thrust limits, yaw first, failed rotors
             es[ES_SAT_N] += 1.0
             es[ES_SAT_RUN] += 1.0
@@ -301,8 +343,26 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         if estimating:
             es[ES_HROT] = h_rot
             ekf_predict(est, xe, act, cmd, False)
-        rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)  # the flight step's RK4, then its ground rules
-        status = settle(p, lim, x, xn, es, ES_ON_GROUND, ref[REF_Z], kin)
+        if free or (hybrid and cs[CS_MODE] != TAUT):  # slack, on the ground, elastic: free bodies
+            status = hybrid_step(
+                p, cp, cs, cw, c, lim, x, u, h_rot, dt, t, es, ES_ON_GROUND, ref[REF_Z], xn, kin
+            )
+        else:  # the flight step's RK4 (the coupled model), then its ground rules
+            t_min = rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
+            if hybrid and (t_min < 0.0 or (ground_on and load_height(xn, p) <= 0.0)):  # an event: redo
+                status = hybrid_step(
+                    p, cp, cs, cw, c, lim, x, u, h_rot, dt, t, es, ES_ON_GROUND, ref[REF_Z], xn, kin
+                )
+            else:
+                if p[ix.P_LOAD] != 0.0:  # the tension's record (the rod counts its pushes)
+                    cs[CS_T] = t_min
+                    cs[CS_TMAX] = max(cs[CS_TMAX], t_min)
+                    cs[CS_TMIN] = min(cs[CS_TMIN], t_min)
+                    if t_min < 0.0:
+                        cs[CS_PUSH] += 1.0
+                    if cs[CS_LIFT] >= 0.0 and t - cs[CS_LIFT] <= LIFT_WINDOW:
+                        cs[CS_LIFT_TMAX] = max(cs[CS_LIFT_TMAX], t_min)
+                status = settle(p, lim, x, xn, es, ES_ON_GROUND, ref[REF_Z], kin)
         k += 1
         if status >= 0 or k == n_steps:
             es[ES_STATUS] = float(status if status >= 0 else _COMPLETED)
@@ -358,6 +418,11 @@ def _log(j: int, t: float, st: LoopState, s: Scratch, p: np.ndarray, logs: Logs)
         logs.xh[j, i] = st.xh[i]
     for i in range(logs.pdiag.shape[1]):
         logs.pdiag[j, i] = st.xe[X_P + i * NE + i]
+    cable_log(st.cs, st.x, p, s.fl, s.kin, s.cl)  # (sets the load force while the cable is free)
+    for i in range(3):
+        logs.F[j, i] = s.fl[i]
+    for i in range(5):
+        logs.cable[j, i] = s.cl[i]
 
 
 @njit(cache=True, error_model="numpy")

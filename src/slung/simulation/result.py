@@ -30,6 +30,7 @@ UNITS = {
     "xL": "m", "yL": "m", "zL": "m", "xL_plan": "m", "yL_plan": "m", "zL_plan": "m",
     "vxL_plan": "m/s", "vyL_plan": "m/s", "vzL_plan": "m/s",
     "axL_plan": "m/s^2", "ayL_plan": "m/s^2", "azL_plan": "m/s^2",
+    "tension": "N", "cable_state": "-",
     "omega1": "rad/s", "omega2": "rad/s", "omega3": "rad/s", "omega4": "rad/s",
 }  # fmt: skip
 """Units of the logged plant, reference and anti-swing signals; a controller's own signals

@@ -22,11 +22,13 @@ from slung.control.compiled import CompiledController
 from slung.control.registry import kind_of
 from slung.plant import layout as ix
 from slung.plant.actuators import actuator_arrays
+from slung.plant.cable import C_MFREE, CS_MODE
 from slung.plant.load import to_hook_angles
-from slung.plant.model import load_positions, params_array, with_disturbance
+from slung.plant.model import params_array, with_disturbance
 from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
 from slung.sensing.ekf import E_ON, X_XH, estimator_arrays
 from slung.sensing.sensors import NMEAS, latency_steps, sensor_arrays
+from slung.simulation.cable_task import cable_metrics, cable_setup, delivery_verdict
 from slung.simulation.loop import (
     ES_DONE,
     ES_K,
@@ -107,7 +109,9 @@ def build_controller(sc: Scenario) -> Controller:
 def build_reference(sc: Scenario) -> Reference:
     """The scenario's reference trajectory (with ``plan = "load"``, the vehicle's, planned from
     the load's path on the controller's nominal parameters)."""
-    ref = sc.trajectory.build(sc.duration)
+    tr = sc.trajectory
+    delivery = getattr(tr, "pickup", None) is not None or getattr(tr, "set_down", None) is not None
+    ref = tr.build(sc.duration, sc.hang) if delivery else tr.build(sc.duration)
     if getattr(sc.trajectory, "plan", "vehicle") == "load":
         from slung.trajectory.load_plan import plan_vehicle
 
@@ -165,12 +169,13 @@ def check_initial(x0: np.ndarray, sc: Scenario) -> None:
         raise ScenarioError(f"initial state: non-finite value in {', '.join(bad)}")
     if x0[ix.Z] < 0.0:
         raise ScenarioError("initial state: the vehicle cannot start below the ground (z < 0)")
-    if sc.params.load_attached and sc.limits.ground:
+    if sc.params.load_attached and sc.limits.ground and sc.pickup_load is None:
         z_load = load_position(x0, sc.params)[2]
         if z_load <= 0.0:
             raise ScenarioError(
                 f"initial state: the load would start at z = {z_load:.3f} m, on or below the ground; "
-                "the model has no resting load or slack cable, so start higher (z > L + hook drop)"
+                "start higher (z > L + hook drop), or start the route with the load resting "
+                "(trajectory.pickup)"
             )
 
 
@@ -237,9 +242,14 @@ def prepare(
     est, xe = estimator_arrays(
         sc.estimator, params_array(sc.nominal_params), x, ast, sens, latency_steps(sens), dt
     )
+    cable, cs = cable_setup(sc, p, x, kind >= 0)
+    if kind >= 0 and p[ix.P_CABLE] != 0.0:
+        c = c.copy()  # its mass follows the cable's state in this run (the controller's array is shared)
+    if kind >= 0 and sc.params.load_attached and cs[CS_MODE] != 0.0:
+        c[0] = cable[C_MFREE]  # the built-in's mass: the load is not carried at the start
     model = Model(
         p, c, np.ascontiguousarray(ref.table, dtype=float), fail_time, _limits_array(sc.limits),
-        shaper.parameters(), wind.params, np.ascontiguousarray(wind.table), act, sens, est,
+        shaper.parameters(), wind.params, np.ascontiguousarray(wind.table), act, sens, est, cable,
     )  # fmt: skip
     timing = Timing(max(kind, 0) if compiled else -1, dt, n_steps, round(sc.control_period / dt), log_every)
     es = np.zeros(NES)
@@ -248,7 +258,7 @@ def prepare(
     xh = xe[X_XH : X_XH + ix.NX].copy() if est[E_ON] != 0.0 else np.zeros(ix.NX)
     state = LoopState(
         x, cstate, es, np.zeros(4), np.zeros(NAUX), shaper.init(), np.zeros(4), ast, ss, np.zeros(NMEAS),
-        xe, xh,
+        xe, xh, cs,
     )  # fmt: skip
     logs = new_logs(n_log, NAUX, rotors=sc.actuators is not None, estimate=est[E_ON] != 0.0)
     return Prepared(sc, ctrl, ref, model, timing, state, new_scratch(), logs)
@@ -351,8 +361,17 @@ def collect(prep: Prepared) -> Result:
         "off_track_longest": es[ES_TRK_MAX] * dt,
     }
     status = task_verdict(status, counters, sc.limits)
+    status, reason = delivery_verdict(sc, status, prep.state.cs)
     signals = dict(getattr(ctrl, "signals", {})) if prep.timing.kind >= 0 else {}
-    return _to_result(sc, status, n, logs, signals, prep.reference.dwells, counters, prep.reference.load_plan)
+    result = _to_result(
+        sc, status, n, logs, signals, prep.reference.dwells, counters, prep.reference.load_plan
+    )
+    ds = result.dataset
+    if reason:
+        ds.attrs["status_message"] = f"{status.message} Here: {reason}."
+    if sc.params.load_attached:
+        ds.attrs["metrics"] = json.dumps({**result.metrics(), **cable_metrics(sc, prep.state.cs, dt)})
+    return result
 
 
 def simulate(
@@ -399,9 +418,21 @@ def _to_result(
     counters: dict[str, float],
     load_plan: Reference | None = None,
 ) -> Result:
-    t_log, x_log, u_log, T_log, F_log, ref_log, aux_log, cor_log, wind_log, omega_log, xh_log, pd_log = (
-        a[:n] for a in logs
-    )
+    (
+        t_log,
+        x_log,
+        u_log,
+        T_log,
+        F_log,
+        ref_log,
+        aux_log,
+        cor_log,
+        wind_log,
+        omega_log,
+        xh_log,
+        pd_log,
+        cab_log,
+    ) = (a[:n] for a in logs)
     data: dict[str, np.ndarray] = {}
     for i, name in enumerate(ix.STATE_NAMES):
         data[name] = x_log[:, i]
@@ -425,6 +456,10 @@ def _to_result(
         hook = to_hook_angles(x_log)
         for i, name in enumerate(("phiL_H", "thetaL_H", "dphiL_H", "dthetaL_H")):
             data[name] = hook[:, i]
+        data["tension"] = cab_log[:, 0]
+        data["cable_state"] = cab_log[:, 1]
+        for i, c in enumerate("xyz"):
+            data[f"{c}L"] = cab_log[:, 2 + i]
     for i, name in enumerate(REF_NAMES):
         data[name] = ref_log[:, i]
     for i, (name, unit) in enumerate(signals.items()):
@@ -438,9 +473,7 @@ def _to_result(
             data[name] = wind_log[:, i]
     if load_plan is not None:  # plan = "load": the load's planned path and where it went
         planned = load_plan.sample(t_log)
-        actual = load_positions(x_log, sc.params)
         for i, c in enumerate("xyz"):
-            data[f"{c}L"] = actual[:, i]
             data[f"{c}L_plan"] = planned[:, i]
             data[f"v{c}L_plan"] = planned[:, 4 + i]
             data[f"a{c}L_plan"] = planned[:, 8 + i]

@@ -18,7 +18,9 @@ Ground rules (docs/engine.md): the ground is the plane z = 0 for the vehicle's C
 resting there stays put (velocities and rates zero) until a step would lift it. An airborne
 vehicle reaching z <= 0 has landed if |vz| <= land_vz, horizontal speed <= land_vh and tilt
 <= land_tilt (GROUNDED when its reference altitude is above ``GROUNDED_REF_Z``), else crashed;
-either ends the flight. A load reaching z_L <= 0 ends it too (set down gently or struck).
+either ends the flight. With the legacy rod cable (``[cable] model = "rod"``; the Gymnasium
+kernel's) a load reaching z_L <= 0 ends it too (set down gently or struck); the hybrid cable
+(``simulation.hybrid``) lets it rest on the ground.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from numba import njit
 from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.actuators import AC_ON, actuate, reaction_torque_excess
+from slung.plant.cable import CS_RL
 from slung.plant.coupled import load_height, load_kinematics
 from slung.plant.integrate import rk4_step
 from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
@@ -98,7 +101,7 @@ def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray)
     if p[ix.P_LOAD] != 0.0:
         if abs(x[ix.PHIL]) > lim[LIM_CABLE] or abs(x[ix.THETAL]) > lim[LIM_CABLE]:
             return _CABLE
-        if lim[LIM_GROUND] != 0.0 and load_height(x, p) <= 0.0:
+        if lim[LIM_GROUND] != 0.0 and p[ix.P_CABLE] == 0.0 and load_height(x, p) <= 0.0:  # the rod
             load_kinematics(x, p, kin)  # load position kin[0:3], velocity kin[3:6]
             return _SET_DOWN if -kin[5] <= lim[LIM_LOAD_VZ] else _LOAD_GROUND
     return -1
@@ -153,13 +156,18 @@ def ideal_rotors(p: np.ndarray, thrusts: np.ndarray, u: np.ndarray) -> float:
 
 @njit(cache=True, error_model="numpy")
 def disturb(
-    wind: np.ndarray, wind_table: np.ndarray, t: float, x: np.ndarray, p: np.ndarray, kin: np.ndarray
+    wind: np.ndarray, wind_table: np.ndarray, t: float, x: np.ndarray, p: np.ndarray, kin: np.ndarray,
+    load: np.ndarray,
 ) -> None:  # fmt: skip
     """The disturbance stage when the air varies (``wind[W_VARY] != 0``: gusts, turbulence):
     the air at the vehicle and at the load at t into p's disturbance slots (``wind.field``).
-    Called only then (a steady wind is already in p)."""
+    Called only then (a steady wind is already in p). ``load``: the load's position [m] while
+    the cable is slack (the hybrid cable's state ``plant.cable.CABLE_STATE``), else not read."""
     if p[ix.P_LOAD] != 0.0:
         load_kinematics(x, p, kin)
+    elif p[ix.P_CABLE] != 0.0:
+        for i in range(3):
+            kin[i] = load[CS_RL + i]
     else:
         for i in range(3):
             kin[i] = x[i]
@@ -226,7 +234,7 @@ def flight_step(
     else:
         h_rot = ideal_rotors(p, thrusts, u)
     if wind[W_VARY] != 0.0:
-        disturb(wind, wind_table, t, x, p, kin)
+        disturb(wind, wind_table, t, x, p, kin, kin)
     s[_HROT] = h_rot
     status = integrate(
         p, lim, x, u, h_rot, dt, s, _GROUND, ref_z, s[_XN : _XN + ix.NX], s[_K1 : _K1 + ix.NX],
