@@ -30,10 +30,13 @@ def test_bundled_scenario_runs(name):
         assert not r.status.ok, name
     else:
         assert r.status.ok, (name, r.message)
+        if sc.params.load_attached and sc.cable.model != "rod":  # the cable never pushes
+            assert r.metrics()["tension_min"] >= 0.0, name
         if r.status is slung.SimStatus.COMPLETED:
             assert r.time[-1] == pytest.approx(sc.duration)
         else:  # a route that lands (or sets its load down) ends there
-            assert getattr(sc.trajectory, "land_duration", 0.0) > 0.0
+            set_down = getattr(sc.trajectory, "set_down", None)
+            assert getattr(sc.trajectory, "land_duration", 0.0) > 0.0 or set_down.then == "land"
     for group in sc.report.thesis_figures:
         assert group in FIGURES or group in COMPARE_FIGURES or group in ANALYSIS_FIGURES
     for other in sc.report.compare:

@@ -155,8 +155,8 @@ def _toml(tables: dict, prefix: str = "") -> str:
 
 def test_the_env_and_simulate_fly_the_same_step_through_a_touchdown():
     """The same rotor thrusts through the Gymnasium kernel and through simulate (a Python
-    controller asking for them): the same states, and the same ending when the load reaches
-    the ground."""
+    controller asking for them): the same states, and the same ending when the load reaches the
+    ground (both on the rod cable, the env's)."""
     from slung.envs.env import SlungLoadEnv
 
     env = SlungLoadEnv(task="hover", action="thrusts", perturbation=(0.0, 0.0, 0.0), altitude=2.6,
@@ -190,6 +190,7 @@ def test_the_env_and_simulate_fly_the_same_step_through_a_touchdown():
     data.update(duration=len(states) * period, log_period=period, params=p.model_dump())
     data["initial"] = {"position": tuple(x0[:3])}
     data["limits"] = {"track_max": 1e3}  # the thrusts fly no reference: judge the ending alone
+    data["cable"] = {"model": "rod"}  # the env's cable: the run ends at the load's touch
     r = slung.simulate(Scenario.from_dict(data), controller=Thrusts(), x0=x0)
     sim = np.stack([r[n] for n in ix.STATE_NAMES], axis=1)[1:]
     n = min(len(sim), len(states))

@@ -16,6 +16,7 @@ made GIFs slow).
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -157,6 +158,22 @@ def animate(
     return out
 
 
+def slack_curve(hook: np.ndarray, load: np.ndarray, L: float, n: int = 16) -> np.ndarray:
+    """Points (n, 3) [m] of the cable from the hook to the load: straight when taut; when slack
+    (|d| < L) a parabola sagging in the vertical plane so that its length is about L (shallow
+    parabola: length = span + 8 sag^2 / (3 span)), its lowest point no lower than the ground."""
+    d = load - hook
+    span = float(np.linalg.norm(d))
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    pts = hook + s * d
+    if span >= L or span == 0.0:
+        return pts
+    sag = min(math.sqrt(3.0 * span * (L - span) / 8.0), L / 2)
+    pts[:, 2] -= 4.0 * sag * s[:, 0] * (1.0 - s[:, 0])
+    pts[:, 2] = np.maximum(pts[:, 2], 0.05)  # drawn on the ground, not under it
+    return pts
+
+
 class _Scene:
     """The dashboard's figure, its static background and the artists that change per frame."""
 
@@ -168,9 +185,16 @@ class _Scene:
         t = result.time
         self.t = t
         self.x = np.stack([ds[n].values for n in ("x", "y", "z", "phi", "theta", "psi", "phiL", "thetaL")], 1)
-        states = np.zeros((t.size, 16))
-        states[:, :8] = self.x
-        self.load = load_positions(states, params) if params.load_attached else None
+        if not params.load_attached:
+            self.load = None
+        elif "xL" in ds:  # where the load was logged: on a taut cable, or lying on a slack one
+            self.load = np.stack([ds[n].values for n in ("xL", "yL", "zL")], 1)
+        else:  # results saved before the load was logged: where the cable puts it
+            states = np.zeros((t.size, 16))
+            states[:, :8] = self.x
+            self.load = load_positions(states, params)
+        self.hook = np.array(params.hook_offset)
+        self.L = params.L
         self.failure = json.loads(ds.attrs.get("scenario", "{}")).get("events", {}).get("rotor_failure")
         self.arms = rotor_positions(params.l)
         self.follow = follow
@@ -226,7 +250,10 @@ class _Scene:
         err = np.sqrt(sum((ds[a].values - ds[f"{a}_ref"].values) ** 2 for a in ("x", "y", "z")))
         traces: list[tuple[str, list[tuple[np.ndarray, str, str]]]] = []
         if self.load is not None:
-            traces.append(("swing [°]", [(np.degrees(swing_angle(self.x[:, 6], self.x[:, 7])), "C3", "-")]))
+            swing = np.degrees(swing_angle(self.x[:, 6], self.x[:, 7]))
+            if "cable_state" in ds:  # a slack cable or a resting load: no swing to show
+                swing = np.where(ds["cable_state"].values == 0.0, swing, np.nan)
+            traces.append(("swing [°]", [(swing, "C3", "-")]))
         traces.append(("tracking error [m]", [(err, "C0", "-")]))
         failed = None if self.failure is None else self.failure["rotor"]
         thrusts = [(ds[f"T{j}"].values, "red" if j == failed else f"C{j + 3}", "--" if j == failed else "-")
@@ -272,8 +299,10 @@ class _Scene:
         self.trail_v.set_data_3d(x[j : i + 1, 0], x[j : i + 1, 1], x[j : i + 1, 2])
         sx, sy = [c[0]], [c[1]]
         if load is not None:
-            self.cable.set_data_3d(*np.stack([c, load[i]]).T)
-            self.load_pt.set_data_3d([load[i, 0]], [load[i, 1]], [load[i, 2]])
+            hook = c + rotation(*x[i, 3:6]) @ self.hook
+            self.cable.set_data_3d(*slack_curve(hook, load[i], self.L).T)
+            self.cable.set_linestyle("-" if np.linalg.norm(load[i] - hook) >= self.L * (1 - 1e-6) else "--")
+            self.load_pt.set_data_3d([load[i, 0]], [load[i, 1]], [max(load[i, 2], 0.05)])  # above the ground
             self.trail_l.set_data_3d(load[j : i + 1, 0], load[j : i + 1, 1], load[j : i + 1, 2])
             sx.append(load[i, 0])
             sy.append(load[i, 1])

@@ -82,6 +82,37 @@ def _title(fig: Figure, result: Result, what: str) -> None:
     fig.tight_layout()
 
 
+def load_track(result: Result) -> np.ndarray:
+    """The load's logged position [m], shape (n, 3) (where the cable put it, or where it lay on a
+    slack cable); from the states for results saved before it was logged."""
+    if "xL" in result.dataset:
+        return np.column_stack([result["xL"], result["yL"], result["zL"]])
+    from slung.plant.model import load_positions
+
+    return load_positions(_states(result), result.params)
+
+
+def cable(result: Result) -> Figure:
+    """The cable: its tension against the load's weight, its state (taut, slack, taut with the
+    load on the ground) and the load's height (docs/physics.md, the hybrid cable)."""
+    from slung.plant.cable import SLACK, TAUT, TETHER
+
+    fig, axes = _figure(3, 2.3)
+    t = result.time
+    p = result.params
+    axes[0].plot(t, result["tension"], color="C2", label="tension")
+    axes[0].axhline(p.m_L * p.g, label="m_L g", **_REF)
+    _panel(axes[0], "tension [N]")
+    axes[1].step(t, result["cable_state"], where="post", color="C3")
+    axes[1].set_yticks([TAUT, SLACK, TETHER], ["taut", "slack", "taut, load\non ground"])
+    axes[1].grid(alpha=0.3)
+    axes[2].plot(t, result["zL"], color="C1", label="load height")
+    _panel(axes[2], "z_L [m]")
+    axes[-1].set_xlabel("time [s]")
+    _title(fig, result, "cable tension and state")
+    return fig
+
+
 def tracking_3d(result: Result) -> Figure:
     """3D track of the vehicle against the reference (thesis Figs 5.1, 5.9, ...)."""
     import matplotlib
@@ -94,10 +125,7 @@ def tracking_3d(result: Result) -> Figure:
     ax.plot(result["x_ref"], result["y_ref"], result["z_ref"], label="reference", **_REF)
     ax.plot(result["x"], result["y"], result["z"], label="vehicle", color="C0")
     if result.params.load_attached:
-        from slung.plant import load_position
-
-        p = result.params
-        lp = np.array([load_position(x, p) for x in _states(result)[:: max(1, result.time.size // 800)]])
+        lp = load_track(result)[:: max(1, result.time.size // 800)]
         ax.plot(lp[:, 0], lp[:, 1], lp[:, 2], label="load", color="C3", linewidth=0.8)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -434,6 +462,7 @@ FIGURES: dict[str, Callable[[Result], Figure]] = {
     "nn_weights": nn_weights,
     "yaw_rate": yaw_rate,
     "wind": wind,
+    "cable": cable,
 }
 """Figure groups of one run, by name."""
 
@@ -449,7 +478,7 @@ COMPARE_FIGURES: dict[str, Callable[[dict[str, Result]], Figure]] = {
 ANALYSIS_FIGURES: dict[str, Callable[[Any], Figure]] = {"stability_chart": stability_chart}
 """Figure groups computed from a scenario's linear model rather than a run."""
 
-LOAD_FIGURES = ("load_angles", "load_force")
+LOAD_FIGURES = ("load_angles", "load_force", "cable")
 
 
 def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None = None) -> list[Path]:
@@ -459,6 +488,8 @@ def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None =
     names = list(groups) if groups is not None else list(FIGURES)
     if not result.params.load_attached:
         names = [n for n in names if n not in LOAD_FIGURES]
+    if "tension" not in result.dataset:
+        names = [n for n in names if n != "cable"]
     if "wind_x" not in result.dataset:
         names = [n for n in names if n != "wind"]
     if "W_norm" not in result.dataset:

@@ -14,6 +14,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
+from slung.interface.cable_report import CABLE_SCENARIOS, cable_section
 from slung.interface.nn_report import nn_section
 from slung.interface.plots import (
     ANALYSIS_FIGURES,
@@ -201,6 +202,7 @@ def results_markdown(
     robustness: str | None = None,
     nn: str | None = None,
     real: str | None = None,
+    cable: str | None = None,
 ) -> str:
     """docs/results.md: the summary tables of ``slung reproduce``, one row per scenario."""
     head = "| scenario | " + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |\n"
@@ -232,6 +234,7 @@ def results_markdown(
         + (f"\n## Robustness\n\n{ROBUSTNESS_INTRO}\n\n{robustness}" if robustness else "")
         + (f"\n## The NN-FLC: what the network learns\n\n{nn}" if nn else "")
         + (f"\n## Real rotors and sensors\n\n{real}" if real else "")
+        + (f"\n## Slack cables\n\n{cable}" if cable else "")
     )  # fmt: skip
 
 
@@ -338,7 +341,9 @@ def _write_all(
     )
     summary = {}
     n_sections = len(names) + sum(
-        1 for n in others if scenarios[n].wind is not None or scenarios[n].report.compare
+        1
+        for n in others
+        if scenarios[n].wind is not None or scenarios[n].report.compare or n in CABLE_SCENARIOS
     )
     written = []
 
@@ -360,11 +365,17 @@ def _write_all(
     wind_sections = [section(n) for n in disturbed]
     compared = [n for n in others if scenarios[n].report.compare and scenarios[n].wind is None]
     compare_sections = [section(n) for n in compared]
+    slack = [n for n in CABLE_SCENARIOS if n in others and n not in disturbed and n not in compared]
+    slack_sections = [section(n) for n in slack]
+    cable_md, cable_html = cable_section(results)
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
     _write(out / "metrics.json", json.dumps({"units": units, "scenarios": summary}, indent=2))
-    _write(out / "results.md", results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md))
+    _write(
+        out / "results.md",
+        results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md),
+    )
 
     def table(rows: list[str]) -> str:
         head = "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in SUMMARY_COLUMNS)
@@ -419,6 +430,9 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 <p>{html.escape(ROBUSTNESS_INTRO)}</p>{"".join(rob_html)}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in rob_figures)}
 </section>
+<section id="slack"><h2>Slack cables: pick up, set down, drop, dive (beyond the thesis)</h2>{cable_html}
+</section>
+{"".join(slack_sections)}
 <section id="real"><h2>Real rotors and sensors (beyond the thesis)</h2>{real_html}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in real_figures)}
 </section>

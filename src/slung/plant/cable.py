@@ -279,10 +279,11 @@ def free_deriv(
 
 
 @njit(cache=True, error_model="numpy")
-def snap(z: np.ndarray, p: np.ndarray, e: float) -> tuple[float, float, float]:
+def snap(z: np.ndarray, p: np.ndarray, e: float, load_held: bool) -> tuple[float, float, float]:
     """The snap impulse at a taut-going state z (free bodies, |d| = L): J = (1 + e) mu v_rel
     along n, applied in place (+J n at the hook, -J n on the load). Returns (J [N s], v_rel
-    [m/s], m_eff [kg]); nothing when the bodies approach (v_rel <= 0)."""
+    [m/s], m_eff [kg]); nothing when the bodies approach (v_rel <= 0). ``load_held``: the load
+    does not move (held by the ground): J = (1 + e) m_eff v_rel on the vehicle alone."""
     m = p[ix.P_M]
     m_L = p[ix.P_ML]
     Ixx, Iyy, Izz = p[ix.P_IXX], p[ix.P_IYY], p[ix.P_IZZ]
@@ -303,16 +304,17 @@ def snap(z: np.ndarray, p: np.ndarray, e: float) -> tuple[float, float, float]:
     inv_meff = 1.0 / m + c0 * c0 / Ixx + c1 * c1 / Iyy + c2 * c2 / Izz
     if v_rel <= 0.0:
         return 0.0, v_rel, 1.0 / inv_meff
-    J = (1.0 + e) * v_rel / (1.0 / m_L + inv_meff)
+    J = (1.0 + e) * v_rel / ((0.0 if load_held else 1.0 / m_L) + inv_meff)
     z[ix.VX] += J * n0 / m
     z[ix.VY] += J * n1 / m
     z[ix.VZ] += J * n2 / m
     z[ix.P] += J * c0 / Ixx
     z[ix.Q] += J * c1 / Iyy
     z[ix.R] += J * c2 / Izz
-    z[Z_VL] -= J * n0 / m_L
-    z[Z_VL + 1] -= J * n1 / m_L
-    z[Z_VL + 2] -= J * n2 / m_L
+    if not load_held:
+        z[Z_VL] -= J * n0 / m_L
+        z[Z_VL + 1] -= J * n1 / m_L
+        z[Z_VL + 2] -= J * n2 / m_L
     return J, v_rel, 1.0 / inv_meff
 
 

@@ -384,17 +384,6 @@ class Scenario(BaseModel):
                     f"trajectory.pickup: the route starts at {list(tr.start)}; start the vehicle there "
                     f"(initial.position = {list(tr.start)})"
                 )
-            if (
-                any(i.attitude[:2])
-                or any(i.velocity)
-                or any(i.rates)
-                or any(i.load_angles)
-                or any(i.load_rates)
-            ):
-                raise ValueError(
-                    "trajectory.pickup: the vehicle starts level and at rest over the load (initial "
-                    "velocity, rates, roll, pitch and load angles 0)"
-                )
             hook_z = i.position[2] + self.params.hook_offset[2]
             if not (0.0 < hook_z and i.position[2] < hang - TAKE_UP):
                 raise ValueError(

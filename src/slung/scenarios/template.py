@@ -9,7 +9,18 @@ from typing import Any
 from pydantic import BaseModel
 
 from slung.params import Params
-from slung.scenarios.schema import EightSpec, HoldSpec, Limits, RouteSpec, Scenario, SquareSpec
+from slung.plant.cable import CableSpec
+from slung.scenarios.schema import (
+    EightSpec,
+    HoldSpec,
+    InitialState,
+    Limits,
+    PickupSpec,
+    RouteSpec,
+    Scenario,
+    SetDownSpec,
+    SquareSpec,
+)
 
 __all__ = ["REFERENCE_BEGIN", "REFERENCE_END", "reference_tables", "scenario_toml", "toml_value"]
 
@@ -89,14 +100,20 @@ def _rows(model: type[BaseModel], skip: tuple[str, ...] = ()) -> list[str]:
 
 
 def reference_tables() -> str:
-    """The field reference of docs/scenarios.md: ``[params]``, each ``[trajectory]`` kind and
-    ``[limits]``, with defaults and the descriptions (which carry the units)."""
+    """The field reference of docs/scenarios.md: ``[params]``, ``[initial]``, each
+    ``[trajectory]`` kind (a route's ``pickup`` and ``set_down``), ``[cable]`` and ``[limits]``,
+    with defaults and the descriptions (which carry the units)."""
     head = ["| field | default | meaning [unit] |", "| --- | --- | --- |"]
     parts = ["### `[params]` (slung.Params)", "", *head, *_rows(Params), ""]
+    parts += ["### `[initial]`", "", *head, *_rows(InitialState), ""]
     for spec in (HoldSpec, RouteSpec, SquareSpec, EightSpec):
         kind = spec.model_fields["kind"].default
         summary = (spec.__doc__ or "").strip().splitlines()[0]
         parts += [f'### `[trajectory]` kind = "{kind}"', "", summary, ""]
         parts += [*head, *_rows(spec, skip=("kind",)), ""]
+    for name, spec in (("pickup", PickupSpec), ("set_down", SetDownSpec)):
+        summary = (spec.__doc__ or "").strip().replace("\n", " ")
+        parts += [f'### `[trajectory.{name}]` (kind = "route")', "", summary, "", *head, *_rows(spec), ""]
+    parts += ["### `[cable]`", "", *head, *_rows(CableSpec), ""]
     parts += ["### `[limits]`", "", *head, *_rows(Limits)]
     return "\n".join(parts) + "\n"

@@ -402,20 +402,20 @@ def hybrid_step(
         cs[CS_EVENTS] += 1.0
         if kind_best == _EV_SNAP:
             e = cp[C_E]
-            if e * _gap_rate(za, p) <= ZENO_SPEED or n_ev >= MAX_EVENTS - 2:
+            v_rel = _gap_rate(za, p)
+            if e * v_rel <= ZENO_SPEED or n_ev >= MAX_EVENTS - 2:
                 e = 0.0  # a bounce too slow to matter, or too many in one step: it stays taut
-            J = snap_event(za, p, e, cs, tt)
+            # a resting load that the snap would lift slower than ZENO_SPEED stays: tethered
+            held = grounded and e == 0.0 and _lift_speed(za, p, v_rel) <= ZENO_SPEED
+            J = snap_event(za, p, e, held, cs, tt)
             if e == 0.0 and J > 0.0:
-                if grounded:
-                    if _vertical_speed(za) > ZENO_SPEED:
+                if held:
+                    za[Z_VL], za[Z_VL + 1], za[Z_VL + 2] = 0.0, 0.0, 0.0
+                    cs[CS_MODE] = TETHER
+                else:
+                    if grounded:
                         cs[CS_GROUND] = 0.0
                         _lifted(cs, tt)
-                        to_coupled(za, p, xa)
-                        cs[CS_MODE] = TAUT
-                    else:
-                        za[Z_VL], za[Z_VL + 1], za[Z_VL + 2] = 0.0, 0.0, 0.0
-                        cs[CS_MODE] = TETHER
-                else:
                     to_coupled(za, p, xa)
                     cs[CS_MODE] = TAUT
         elif kind_best == _EV_TOUCH:
@@ -490,8 +490,11 @@ def _gap_rate(z: np.ndarray, p: np.ndarray) -> float:
 
 
 @njit(cache=True, error_model="numpy")
-def _vertical_speed(z: np.ndarray) -> float:
-    return z[Z_VL + 2]
+def _lift_speed(z: np.ndarray, p: np.ndarray, v_rel: float) -> float:
+    """The upward speed [m/s] an inelastic snap at relative speed v_rel would give a free load:
+    mu v_rel (-n_z) / m_L."""
+    m, m_L = p[ix.P_M], p[ix.P_ML]
+    return m * v_rel * (-_direction_z(z, p)) / (m + m_L)
 
 
 @njit(cache=True, error_model="numpy")
@@ -501,10 +504,10 @@ def _lifted(cs: np.ndarray, t: float) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def snap_event(z: np.ndarray, p: np.ndarray, e: float, cs: np.ndarray, t: float) -> float:
-    """A snap at t [s] with restitution e: the impulse J [N s] (``plant.cable.snap``), counted
-    and recorded."""
-    J, v_rel, m_eff = snap(z, p, e)
+def snap_event(z: np.ndarray, p: np.ndarray, e: float, held: bool, cs: np.ndarray, t: float) -> float:
+    """A snap at t [s] with restitution e: the impulse J [N s] (``plant.cable.snap``; ``held``:
+    the load stays on the ground), counted and recorded."""
+    J, v_rel, m_eff = snap(z, p, e, held)
     if J > 0.0:
         cs[CS_SNAPS] += 1.0
         cs[CS_JMAX] = max(cs[CS_JMAX], J)

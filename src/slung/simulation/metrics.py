@@ -2,7 +2,8 @@
 
 Swing metrics (the definitions README, docs and report share; docs/antiswing.md):
 
-- ``swing``: the cable's angle from the vertical, acos(cos phiL cos thetaL);
+- ``swing``: the cable's angle from the vertical, acos(cos phiL cos thetaL), while the cable
+  carries the load (0 while it is slack or the load rests on the ground);
 - quasi-static angle theta_qs(t): the angle from the vertical of
   a_ref + g e3 + D(v_ref - w) / m_L with D(v) = 1/2 rho S_L |v| v when load drag is on (w the
   air velocity logged at the load, zero without wind): the angle at which the load would hang
@@ -84,6 +85,16 @@ UNITS = {
     "wind_mean": "m/s",
     "wind_rms": "m/s",
     "wind_peak": "m/s",
+    "slack_time": "s",
+    "snaps": "1",
+    "snap_impulse_max": "N s",
+    "tension_max": "N",
+    "tension_min": "N",
+    "rod_push_steps": "1",
+    "lift_off_time": "s",
+    "lift_off_tension_max": "N",
+    "set_down_vz": "m/s",
+    "set_down_error": "m",
 }
 
 
@@ -136,6 +147,10 @@ def _swing_metrics(
     acc, vel = planned_motion(ds)
     wind = logged_wind(ds, "wind_L_")
     qs = quasi_static_angle(acc, vel, params, wind)
+    if "cable_state" in ds:  # only a carried load swings: a slack or resting one counts as still
+        carried = ds["cable_state"].values == 0.0
+        swing = np.where(carried, swing, 0.0)
+        qs = np.where(carried, qs, 0.0)
     out = {
         "swing_rms": _rms(swing),
         "swing_peak": float(np.max(swing)),

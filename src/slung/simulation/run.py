@@ -170,7 +170,8 @@ def check_initial(x0: np.ndarray, sc: Scenario) -> None:
     if x0[ix.Z] < 0.0:
         raise ScenarioError("initial state: the vehicle cannot start below the ground (z < 0)")
     if sc.params.load_attached and sc.limits.ground and sc.pickup_load is None:
-        z_load = load_position(x0, sc.params)[2]
+        held = sc.params.replace(L=sc.params.L - sc.initial.load_slack)  # the load where it starts
+        z_load = load_position(x0, held)[2]
         if z_load <= 0.0:
             raise ScenarioError(
                 f"initial state: the load would start at z = {z_load:.3f} m, on or below the ground; "
