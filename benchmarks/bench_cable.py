@@ -25,6 +25,12 @@ def with_cable(sc, **cable):
     return Scenario.from_dict(data)
 
 
+def with_log(sc, period):
+    from slung.scenarios.schema import Scenario
+
+    return Scenario.from_dict({**sc.model_dump(), "log_period": period})
+
+
 def main() -> None:
     import slung
     from slung.scenarios.schema import load
@@ -33,7 +39,7 @@ def main() -> None:
     rod, cable = with_cable(flc, model="rod"), with_cable(flc, model="inextensible")
     print("slung hybrid-cable benchmark (dt = 1 ms, FLC, thesis vehicle, 1 kg load on 2 m)")
     best = {"rod": float("inf"), "inextensible": float("inf")}
-    for _ in range(3):  # alternated, so that both see the same machine state
+    for _ in range(5):  # alternated, so that both see the same machine state
         for label, sc in (("rod", rod), ("inextensible", cable)):
             best[label] = min(best[label], marginal_us_per_step(slung, sc)[1])
     for label, us in best.items():
@@ -41,10 +47,11 @@ def main() -> None:
         print(f"  square with load, taut all the way, {label:<13}: {us:6.3f} us/step  ({rate})")
     extra = 100 * (best["inextensible"] / best["rod"] - 1)
     print(f"  taut-step overhead of watching for slack      : {extra:+5.1f} %")
+    print("  the bundled slack-cable tasks, logged every 10 ms (end to end, result included):")
     for name in ("pickup-deliver-flc", "drop-snap", "fast-descent"):
-        sc = load(name)
-        total, marginal = marginal_us_per_step(slung, sc)
-        print(f"  {name:<24} (end to end / marginal) : {total:6.3f} / {marginal:6.3f} us/step")
+        sc = with_log(load(name), 0.01)
+        total = marginal_us_per_step(slung, sc)[0]
+        print(f"    {name:<24}: {total:6.3f} us/step")
 
 
 if __name__ == "__main__":

@@ -55,6 +55,7 @@ __all__ = [
     "TETHER",
     "CableSpec",
     "cable_arrays",
+    "cable_geometry",
     "cable_log",
     "free_deriv",
     "hook_kinematics",
@@ -192,6 +193,26 @@ def hook_kinematics(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     )  # fmt: skip
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def cable_geometry(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
+    """The cable between the hook and the load of free-body state z: (|d| [m], n (3), d_dot
+    [m/s] (3), n_B = R^T n (3), c = R_H x n_B [m] (3)), d = r_L - h, n = d / |d|."""
+    hpx, hpy, hpz, hvx, hvy, hvz, r11, r12, r13, r21, r22, r23, r31, r32, r33 = hook_kinematics(z, p)
+    dx = z[Z_RL] - hpx
+    dy = z[Z_RL + 1] - hpy
+    dz = z[Z_RL + 2] - hpz
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    n0, n1, n2 = dx / dist, dy / dist, dz / dist
+    nb0 = r11 * n0 + r21 * n1 + r31 * n2
+    nb1 = r12 * n0 + r22 * n1 + r32 * n2
+    nb2 = r13 * n0 + r23 * n1 + r33 * n2
+    hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
+    return (
+        dist, n0, n1, n2, z[Z_VL] - hvx, z[Z_VL + 1] - hvy, z[Z_VL + 2] - hvz, nb0, nb1, nb2,
+        hy * nb2 - hz * nb1, hz * nb0 - hx * nb2, hx * nb1 - hy * nb0,
+    )  # fmt: skip
+
+
 @njit(cache=True, error_model="numpy")
 def free_deriv(
     z: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, cp: np.ndarray, mode: int, grounded: bool,
@@ -206,15 +227,7 @@ def free_deriv(
     m_L = p[ix.P_ML]
     g = p[ix.P_G]
     Ixx, Iyy, Izz = p[ix.P_IXX], p[ix.P_IYY], p[ix.P_IZZ]
-    hpx, hpy, hpz, hvx, hvy, hvz, r11, r12, r13, r21, r22, r23, r31, r32, r33 = hook_kinematics(z, p)
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-    n0, n1, n2 = dx / dist, dy / dist, dz / dist
-    ddx = z[Z_VL] - hvx
-    ddy = z[Z_VL + 1] - hvy
-    ddz = z[Z_VL + 2] - hvz
+    dist, n0, n1, n2, ddx, ddy, ddz, nb0, nb1, nb2, c0, c1, c2 = cable_geometry(z, p)
     # the load without the cable: a_L = a0 + T b
     Dx, Dy, Dz = 0.0, 0.0, 0.0
     if p[ix.P_DRAG] != 0.0:
@@ -235,14 +248,7 @@ def free_deriv(
             by -= mu * n2 * uy / m_L
         else:  # stuck (static friction; hybrid checks the cone)
             a0x, a0y, bx, by = 0.0, 0.0, 0.0, 0.0
-    # c = R_H x n_B, n_B = R^T n
-    nb0 = r11 * n0 + r21 * n1 + r31 * n2
-    nb1 = r12 * n0 + r22 * n1 + r32 * n2
-    nb2 = r13 * n0 + r23 * n1 + r33 * n2
     hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
-    c0 = hy * nb2 - hz * nb1
-    c1 = hz * nb0 - hx * nb2
-    c2 = hx * nb1 - hy * nb0
     T = 0.0
     if cp[C_MODEL] == ELASTIC:
         if dist > p[ix.P_L]:
@@ -287,20 +293,8 @@ def snap(z: np.ndarray, p: np.ndarray, e: float, load_held: bool) -> tuple[float
     m = p[ix.P_M]
     m_L = p[ix.P_ML]
     Ixx, Iyy, Izz = p[ix.P_IXX], p[ix.P_IYY], p[ix.P_IZZ]
-    hpx, hpy, hpz, hvx, hvy, hvz, r11, r12, r13, r21, r22, r23, r31, r32, r33 = hook_kinematics(z, p)
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-    n0, n1, n2 = dx / dist, dy / dist, dz / dist
-    v_rel = n0 * (z[Z_VL] - hvx) + n1 * (z[Z_VL + 1] - hvy) + n2 * (z[Z_VL + 2] - hvz)
-    nb0 = r11 * n0 + r21 * n1 + r31 * n2
-    nb1 = r12 * n0 + r22 * n1 + r32 * n2
-    nb2 = r13 * n0 + r23 * n1 + r33 * n2
-    hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
-    c0 = hy * nb2 - hz * nb1
-    c1 = hz * nb0 - hx * nb2
-    c2 = hx * nb1 - hy * nb0
+    _, n0, n1, n2, ddx, ddy, ddz, _, _, _, c0, c1, c2 = cable_geometry(z, p)
+    v_rel = n0 * ddx + n1 * ddy + n2 * ddz
     inv_meff = 1.0 / m + c0 * c0 / Ixx + c1 * c1 / Iyy + c2 * c2 / Izz
     if v_rel <= 0.0:
         return 0.0, v_rel, 1.0 / inv_meff
@@ -330,15 +324,7 @@ def to_free(x: np.ndarray, p: np.ndarray, z: np.ndarray) -> None:
 def direction_angles(z: np.ndarray, p: np.ndarray) -> float:
     """Write into z's load entries the inertial angles (and rates) of the direction from the hook
     to the load (the coupled model's load angles when |d| = L); returns |d| [m]."""
-    hpx, hpy, hpz, hvx, hvy, hvz = hook_kinematics(z, p)[:6]
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-    n0, n1, n2 = dx / dist, dy / dist, dz / dist
-    ddx = z[Z_VL] - hvx
-    ddy = z[Z_VL + 1] - hvy
-    ddz = z[Z_VL + 2] - hvz
+    dist, n0, n1, n2, ddx, ddy, ddz = cable_geometry(z, p)[:7]
     radial = n0 * ddx + n1 * ddy + n2 * ddz
     # n_dot = (d_dot - n (n . d_dot)) / |d|
     e0 = (ddx - n0 * radial) / dist

@@ -35,6 +35,7 @@ __all__ = [
     "load_force_into",
     "load_height",
     "load_kinematics",
+    "load_may_touch",
     "rotation_entries",
     "rotation_from_trig",
 ]
@@ -285,6 +286,13 @@ def load_drag(p: np.ndarray, vlx: float, vly: float, vlz: float) -> tuple[float,
         vlz -= p[ix.P_DIST + ix.D_WL + 2]
     kd = -0.5 * p[ix.P_RHO] * p[ix.P_SL] * math.sqrt(vlx * vlx + vly * vly + vlz * vlz)
     return kd * vlx, kd * vly, kd * vlz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def load_may_touch(x: np.ndarray, p: np.ndarray) -> bool:
+    """False when the load cannot be at the ground z = 0 whatever the angles: the CG higher than
+    L plus a bound of the hook's offset (no trigonometry: :func:`load_height` is then skipped)."""
+    return x[ix.Z] <= p[ix.P_L] + abs(p[ix.P_HX]) + abs(p[ix.P_HY]) + abs(p[ix.P_HZ])
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -56,9 +56,9 @@ from slung.plant.cable import (
     TETHER,
     Z_RL,
     Z_VL,
+    cable_geometry,
     direction_angles,
     free_deriv,
-    hook_kinematics,
     snap,
     to_coupled,
     to_free,
@@ -122,21 +122,13 @@ def free_rk4(
 @njit(cache=True, error_model="numpy")
 def _gap(z: np.ndarray, p: np.ndarray) -> float:
     """|d| - L [m]: the cable's slack (negative) or stretch."""
-    hpx, hpy, hpz = hook_kinematics(z, p)[:3]
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    return math.sqrt(dx * dx + dy * dy + dz * dz) - p[ix.P_L]
+    return cable_geometry(z, p)[0] - p[ix.P_L]
 
 
 @njit(cache=True, error_model="numpy")
 def _normal(z: np.ndarray, p: np.ndarray, T: float) -> float:
     """The ground's normal force on a resting load under tension T [N]: m_L g - D_z + T n_z."""
-    hpx, hpy, hpz = hook_kinematics(z, p)[:3]
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    nz = dz / math.sqrt(dx * dx + dy * dy + dz * dz)
+    nz = cable_geometry(z, p)[3]
     Dz = 0.0
     if p[ix.P_DRAG] != 0.0:
         Dz = load_drag(p, z[Z_VL], z[Z_VL + 1], z[Z_VL + 2])[2]
@@ -239,11 +231,7 @@ def _set_feed(cp: np.ndarray, c: np.ndarray, mode: int, T: float, nz: float, g: 
 @njit(cache=True, error_model="numpy")
 def _direction_z(z: np.ndarray, p: np.ndarray) -> float:
     """n_z of the direction from the hook to the load."""
-    hpx, hpy, hpz = hook_kinematics(z, p)[:3]
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    return dz / math.sqrt(dx * dx + dy * dy + dz * dz)
+    return cable_geometry(z, p)[3]
 
 
 @njit(cache=True, error_model="numpy")
@@ -481,12 +469,8 @@ def _slide(z: np.ndarray, rx: float, ry: float, vx: float, vy: float, a: float, 
 @njit(cache=True, error_model="numpy")
 def _gap_rate(z: np.ndarray, p: np.ndarray) -> float:
     """d/dt |d| [m/s]: the load's velocity relative to the hook along the cable."""
-    hpx, hpy, hpz, hvx, hvy, hvz = hook_kinematics(z, p)[:6]
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
-    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-    return (dx * (z[Z_VL] - hvx) + dy * (z[Z_VL + 1] - hvy) + dz * (z[Z_VL + 2] - hvz)) / dist
+    g = cable_geometry(z, p)
+    return g[1] * g[4] + g[2] * g[5] + g[3] * g[6]
 
 
 @njit(cache=True, error_model="numpy")

@@ -44,7 +44,7 @@ from slung.plant.cable import (
     TAUT,
     cable_log,
 )
-from slung.plant.coupled import deriv_h, load_force_into, load_height
+from slung.plant.coupled import deriv_h, load_force_into, load_height, load_may_touch
 from slung.plant.rotors import CLIP_TOL, net_rotor_momentum
 from slung.sensing.ekf import E_ON, NE, X_P, X_XH, ekf_correct, ekf_predict
 from slung.sensing.sensors import imu_due, sense
@@ -349,13 +349,15 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
             )
         else:  # the flight step's RK4 (the coupled model), then its ground rules
             t_min = rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
-            if hybrid and (t_min < 0.0 or (ground_on and load_height(xn, p) <= 0.0)):  # an event: redo
+            redo = False  # an event within the step: slack, or the load at the ground
+            if hybrid:
+                redo = t_min < 0.0 or (ground_on and load_may_touch(xn, p) and load_height(xn, p) <= 0.0)
+            if redo:
                 status = hybrid_step(
                     p, cp, cs, cw, c, lim, x, u, h_rot, dt, t, es, ES_ON_GROUND, ref[REF_Z], xn, kin
                 )
             else:
                 if p[ix.P_LOAD] != 0.0:  # the tension's record (the rod counts its pushes)
-                    cs[CS_T] = t_min
                     cs[CS_TMAX] = max(cs[CS_TMAX], t_min)
                     cs[CS_TMIN] = min(cs[CS_TMIN], t_min)
                     if t_min < 0.0:

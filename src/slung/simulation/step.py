@@ -34,7 +34,7 @@ from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.actuators import AC_ON, actuate, reaction_torque_excess
 from slung.plant.cable import CS_RL
-from slung.plant.coupled import load_height, load_kinematics
+from slung.plant.coupled import load_height, load_kinematics, load_may_touch
 from slung.plant.integrate import rk4_step
 from slung.plant.rotors import mix_into, net_rotor_momentum, unmix_into
 from slung.status import SimStatus
@@ -101,7 +101,8 @@ def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray)
     if p[ix.P_LOAD] != 0.0:
         if abs(x[ix.PHIL]) > lim[LIM_CABLE] or abs(x[ix.THETAL]) > lim[LIM_CABLE]:
             return _CABLE
-        if lim[LIM_GROUND] != 0.0 and p[ix.P_CABLE] == 0.0 and load_height(x, p) <= 0.0:  # the rod
+        rod = p[ix.P_CABLE] == 0.0
+        if lim[LIM_GROUND] != 0.0 and rod and load_may_touch(x, p) and load_height(x, p) <= 0.0:
             load_kinematics(x, p, kin)  # load position kin[0:3], velocity kin[3:6]
             return _SET_DOWN if -kin[5] <= lim[LIM_LOAD_VZ] else _LOAD_GROUND
     return -1
