@@ -338,6 +338,7 @@ def hybrid_step(
         free_rk4(za, u, h_rot, p, cp, mode, grounded, left, zb, kz)
         s_best = left + 1.0
         kind_best = 0
+        clobbered = False  # zb no longer holds the whole step (a search integrated into it)
         if not last:
             for kind in (_EV_SNAP, _EV_TOUCH, _EV_TETHER_SLACK, _EV_LIFT):
                 if kind == _EV_SNAP and (elastic or mode != SLACK):
@@ -356,6 +357,7 @@ def hybrid_step(
                 if kind == _EV_SNAP and f0 <= 0.0 and _gap_rate(za, p) <= 0.0:
                     # just bounced (e > 0): they approach, and may come taut again later in the
                     # step; start the search where the cable is slack
+                    clobbered = True
                     for j in range(1, 60):
                         a = left * 0.5**j
                         f0 = _free_value(kind, za, u, h_rot, p, cp, mode, grounded, a, zb, kz)
@@ -366,13 +368,15 @@ def hybrid_step(
                 if f0 <= 0.0:
                     s = 0.0
                 else:
+                    clobbered = True
                     s = a + _locate(False, kind, xa, za, u, h_rot, p, cp, mode, grounded, left, f0, fh, w, a)
                 if s < s_best:
                     s_best = s
                     kind_best = kind
         if kind_best == 0:
             rx0, ry0, vx0, vy0 = za[Z_RL], za[Z_RL + 1], za[Z_VL], za[Z_VL + 1]
-            free_rk4(za, u, h_rot, p, cp, mode, grounded, left, zb, kz)
+            if clobbered:
+                free_rk4(za, u, h_rot, p, cp, mode, grounded, left, zb, kz)
             for i in range(NZ):
                 za[i] = zb[i]
             if grounded and mode == SLACK and not elastic:
