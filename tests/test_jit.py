@@ -67,6 +67,11 @@ SCRIPT = textwrap.dedent(
     data["estimator"] = {"kind": "ekf"}
     rr = slung.simulate(Scenario.from_dict(data))
     runs["real"] = np.stack([rr[n] for n in ("x", "phi", "phiL", "x_est", "phiL_est", "p_sd", "omega1", "u")])
+    data = load("drop-snap").model_dump()
+    data.update(duration=0.45, log_period=0.001)
+    data["cable"] = {"restitution": 0.0}  # slack, then a snap taut (the hybrid cable's events)
+    rr = slung.simulate(Scenario.from_dict(data))
+    runs["cable"] = np.stack([rr[n] for n in ("z", "phi", "zL", "xL", "tension", "cable_state")])
     from slung.envs.vector import SlungLoadVectorEnv
 
     envs = []
@@ -78,7 +83,8 @@ SCRIPT = textwrap.dedent(
     np.savez(sys.argv[1], x=np.stack([r[n] for n in slung.plant.STATE_NAMES]), T=r["T1"], d=d,
              env=runs["env"],
              status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"],
-             relaxed=runs["relaxed"], wind=runs["wind"], shaper=runs["shaper"], real=runs["real"])
+             relaxed=runs["relaxed"], wind=runs["wind"], shaper=runs["shaper"], real=runs["real"],
+             cable=runs["cable"])
     """
 )
 
@@ -93,8 +99,9 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper", "env", "real"):
+    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper", "env", "real", "cable"):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics
     assert np.ptp(jit["shaper"][4]) > 0.01  # and the shaper moved the reference
+    assert np.ptp(jit["cable"][5]) > 0 and np.max(jit["cable"][4]) > 10.0  # and the cable snapped taut
