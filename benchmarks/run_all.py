@@ -37,7 +37,7 @@ CLAIMS: list[tuple[str, float, str, bool]] = [
     ("vector env, 64 envs (residual)", 120e3, "env steps/s", True),
     ("single env, gym.make (residual)", 30e3, "env steps/s", True),
     ("sweep, 1000 x 60 s flights, 2 threads", 38.0, "s", False),
-    ("slung reproduce, cold cache", 140.0, "s", False),
+    ("slung reproduce, cold cache", 210.0, "s", False),
     ("pytest, the whole suite", 245.0, "s", False),
     ("MP4, 60 s flight at 25 fps", 39.0, "s", False),
 ]

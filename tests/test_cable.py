@@ -403,3 +403,16 @@ def test_the_bundled_slack_sweep_never_pushes_and_snaps_as_mu_sqrt_2gh(tmp_path)
     for h in np.unique(heights):
         assert J[(e == 0.5) & (heights == h)] > J[inelastic & (heights == h)]
         assert ds["snaps"].values[(e == 0.5) & (heights == h)] > 1
+
+
+def test_a_set_down_that_climbs_away_lets_the_cable_go():
+    """set_down with then = "climb": after the release hover the hook lets go, the vehicle climbs
+    back and the load stays on its spot (DELIVERED); the cable is not re-tautened."""
+    data = load("pickup-deliver-flc").model_dump()
+    data["trajectory"]["set_down"]["then"] = "climb"
+    data["duration"] = 90.0
+    sc = Scenario.from_dict(data)
+    r = slung.simulate(sc)
+    assert r.status is slung.SimStatus.DELIVERED, r.message
+    assert r["cable_state"][-1] == 3.0 and r["z"][-1] > 3.9 and r["zL"][-1] == 0.0
+    assert r.metrics()["set_down_error"] < 0.01 and r.metrics()["snaps"] == 1

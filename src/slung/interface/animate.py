@@ -194,6 +194,7 @@ class _Scene:
             states[:, :8] = self.x
             self.load = load_positions(states, params)
         self.hook = np.array(params.hook_offset)
+        self.let_go = ds["cable_state"].values == 3.0 if "cable_state" in ds else None
         self.L = params.L
         self.failure = json.loads(ds.attrs.get("scenario", "{}")).get("events", {}).get("rotor_failure")
         self.arms = rotor_positions(params.l)
@@ -300,7 +301,10 @@ class _Scene:
         sx, sy = [c[0]], [c[1]]
         if load is not None:
             hook = c + rotation(*x[i, 3:6]) @ self.hook
-            self.cable.set_data_3d(*slack_curve(hook, load[i], self.L).T)
+            if self.let_go is not None and self.let_go[i]:  # the hook let the cable go
+                self.cable.set_data_3d([], [], [])
+            else:
+                self.cable.set_data_3d(*slack_curve(hook, load[i], self.L).T)
             self.cable.set_linestyle("-" if np.linalg.norm(load[i] - hook) >= self.L * (1 - 1e-6) else "--")
             self.load_pt.set_data_3d([load[i, 0]], [load[i, 1]], [max(load[i, 2], 0.05)])  # above the ground
             self.trail_l.set_data_3d(load[j : i + 1, 0], load[j : i + 1, 1], load[j : i + 1, 2])

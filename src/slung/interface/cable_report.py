@@ -35,7 +35,7 @@ COLUMNS = (
 
 
 def _cell(key: str, value: object, weight: float) -> str:
-    if value is None or (isinstance(value, float) and value < 0.0 and key not in ("tension_min",)):
+    if value is None:
         return "—"
     if not isinstance(value, float):
         return str(value)

@@ -71,7 +71,7 @@ def _print_metrics(result) -> None:
 
     status = result.status
     colour = typer.colors.GREEN if status.ok else typer.colors.YELLOW
-    typer.secho(f"{status.name.lower()}: {status.message}", fg=colour)
+    typer.secho(f"{status.name.lower()}: {result.message}", fg=colour)
     for key, value in format_metrics(result.metrics()):
         typer.echo(f"  {key:>22}: {value}")
 

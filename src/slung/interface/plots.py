@@ -95,7 +95,7 @@ def load_track(result: Result) -> np.ndarray:
 def cable(result: Result) -> Figure:
     """The cable: its tension against the load's weight, its state (taut, slack, taut with the
     load on the ground) and the load's height (docs/physics.md, the hybrid cable)."""
-    from slung.plant.cable import SLACK, TAUT, TETHER
+    from slung.plant.cable import RELEASED, SLACK, TAUT, TETHER
 
     fig, axes = _figure(3, 2.3)
     t = result.time
@@ -104,7 +104,7 @@ def cable(result: Result) -> Figure:
     axes[0].axhline(p.m_L * p.g, label="m_L g", **_REF)
     _panel(axes[0], "tension [N]")
     axes[1].step(t, result["cable_state"], where="post", color="C3")
-    axes[1].set_yticks([TAUT, SLACK, TETHER], ["taut", "slack", "taut, load\non ground"])
+    axes[1].set_yticks([TAUT, SLACK, TETHER, RELEASED], ["taut", "slack", "taut, load\non ground", "let go"])
     axes[1].grid(alpha=0.3)
     axes[2].plot(t, result["zL"], color="C1", label="load height")
     _panel(axes[2], "z_L [m]")

@@ -49,6 +49,7 @@ __all__ = [
     "NCP",
     "NCS",
     "NZ",
+    "RELEASED",
     "ROD",
     "SLACK",
     "TAUT",
@@ -71,19 +72,21 @@ it may push; a run ends at the load's first touch), the one-sided inextensible c
 tension-only spring-damper."""
 MODELS = {"rod": ROD, "inextensible": INEXTENSIBLE, "elastic": ELASTIC}
 
-TAUT, SLACK, TETHER = 0, 1, 2
+TAUT, SLACK, TETHER, RELEASED = 0, 1, 2, 3
 """Cable states: taut with the load in the air (the coupled model), slack (free bodies), taut
-with the load on the ground (the vehicle tethered). An elastic cable is always flown as free
-bodies; its state is reported as taut (T > 0), slack, or taut on the ground."""
+with the load on the ground (the vehicle tethered), released (the hook let go: the bodies no
+longer joined). An elastic cable is always flown as free bodies; its state is reported as taut
+(T > 0), slack, or taut on the ground."""
 FREE = SLACK
 
 CABLE_PARAMS = Layout("cable params", [
     ("model", 1, "-"), ("e", 1, "-"), ("k", 1, "N/m"), ("c", 1, "N s/m"), ("mu", 1, "-"),
     ("M_taut", 1, "kg"), ("M_free", 1, "kg"),  # the controller's mass with the load carried / not
     ("feed", 1, "-"),  # 1: write the controller's mass (a built-in's c[0]) as the cable changes state
+    ("release", 1, "s"),  # the hook lets the cable go at this time (inf: never): a set-down's climb away
 ])  # fmt: skip
 """The cable's parameters (from ``[cable]``) and the controller feed-forward it drives."""
-C_MODEL, C_E, C_K, C_C, C_MU, C_MTAUT, C_MFREE, C_FEED = CABLE_PARAMS.at(*CABLE_PARAMS.field_names)
+C_MODEL, C_E, C_K, C_C, C_MU, C_MTAUT, C_MFREE, C_FEED, C_RELEASE = CABLE_PARAMS.at(*CABLE_PARAMS.field_names)
 NCP = CABLE_PARAMS.size
 
 CABLE_STATE = Layout("cable state", [
@@ -150,9 +153,12 @@ class CableSpec(BaseModel):
         return float(self.stiffness) if self.stiffness is not None else float(self.EA) / L
 
 
-def cable_arrays(spec: CableSpec, L: float, M_taut: float, M_free: float, feed: bool) -> np.ndarray:
+def cable_arrays(
+    spec: CableSpec, L: float, M_taut: float, M_free: float, feed: bool, release: float = math.inf
+) -> np.ndarray:  # fmt: skip
     """The cable's parameter array (``CABLE_PARAMS``) for a cable of length L [m]; the controller's
-    masses [kg] with the load carried and without (``feed``: a built-in's, written into its c[0])."""
+    masses [kg] with the load carried and without (``feed``: a built-in's, written into its c[0]);
+    the time the hook lets go [s]."""
     cp = np.zeros(NCP)
     cp[C_MODEL] = MODELS[spec.model]
     cp[C_E] = spec.restitution
@@ -162,6 +168,7 @@ def cable_arrays(spec: CableSpec, L: float, M_taut: float, M_free: float, feed: 
     cp[C_MTAUT] = M_taut
     cp[C_MFREE] = M_free
     cp[C_FEED] = 1.0 if feed else 0.0
+    cp[C_RELEASE] = release
     return cp
 
 
@@ -250,7 +257,9 @@ def free_deriv(
             a0x, a0y, bx, by = 0.0, 0.0, 0.0, 0.0
     hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
     T = 0.0
-    if cp[C_MODEL] == ELASTIC:
+    if mode == RELEASED:
+        pass
+    elif cp[C_MODEL] == ELASTIC:
         if dist > p[ix.P_L]:
             T = max(0.0, cp[C_K] * (dist - p[ix.P_L]) + cp[C_C] * (n0 * ddx + n1 * ddy + n2 * ddz))
     elif mode == TETHER:
@@ -364,7 +373,10 @@ def cable_log(
     T = cs[CS_T]
     out[0] = T
     grounded = cs[CS_GROUND] != 0.0
-    out[1] = float(TETHER if (T > 0.0 and grounded) else (TAUT if T > 0.0 else SLACK))
+    if int(cs[CS_MODE]) == RELEASED:
+        out[1] = float(RELEASED)
+    else:
+        out[1] = float(TETHER if (T > 0.0 and grounded) else (TAUT if T > 0.0 else SLACK))
     for i in range(3):
         out[2 + i] = cs[CS_RL + i]
     F[0], F[1], F[2] = T * n0, T * n1, T * n2

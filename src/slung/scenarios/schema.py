@@ -84,8 +84,7 @@ class HoldSpec(_TrajBase):
 
 
 class PickupSpec(BaseModel):
-    """The route starts with its load at rest on the ground under the vehicle and lifts it
-    (``trajectory.delivery``)."""
+    """The route starts with its load at rest on the ground under the vehicle and lifts it."""
 
     model_config = _STRICT
     position: Vec2 | None = Field(
@@ -96,14 +95,13 @@ class PickupSpec(BaseModel):
 
 
 class SetDownSpec(BaseModel):
-    """The route ends by lowering its load onto a spot on the ground, letting the cable go slack,
-    then landing beside it or climbing away (``trajectory.delivery``)."""
+    """The route ends by setting its load down on a spot, then lands beside it or lets go and climbs."""
 
     model_config = _STRICT
     position: Vec2 = Field(..., description="the spot on the ground (x, y) [m]")
     tolerance: float = Field(0.1, gt=0, description="DELIVERED: the load at rest within this of the spot [m]")
     then: Literal["land", "climb"] = Field(
-        "land", description="after the release: land beside it, or climb away"
+        "land", description="after the release: land beside it (the cable stays on), or let go and climb away"
     )
     descent_speed: float = Field(0.2, gt=0, le=2.0, description="peak sink rate of the lowering leg [m/s]")
     slack: float = Field(0.5, gt=0, description="the vehicle descends this far below the taut height [m]")
@@ -111,8 +109,9 @@ class SetDownSpec(BaseModel):
 
 
 class RouteSpec(_Plannable):
-    """Minimum-jerk legs through waypoints, a hover after each, optionally a landing; optionally a
-    pick-up before them and a set-down after them."""
+    """Minimum-jerk legs through waypoints, a hover after each, optionally a landing, a pick-up, a set-down.
+
+    The pick-up and set-down legs are expanded by ``trajectory.delivery``."""
 
     kind: Literal["route"] = "route"
     start: Vec3 = Field((0.0, 0.0, 0.0), description="start position [m]")
@@ -142,6 +141,19 @@ class RouteSpec(_Plannable):
         if (self.pickup or self.set_down) and self.plan == "load":
             raise ValueError("pickup and set_down are planned for the vehicle: use plan = 'vehicle'")
         return self
+
+    def release_time(self, hang: float) -> float:
+        """When the hook lets the cable go [s]: after a set-down's release hover when it climbs
+        away (the load stays on its spot), else never (inf)."""
+        sd = self.set_down
+        if sd is None or sd.then != "climb":
+            return math.inf
+        _, durs, dws, _ = delivery_legs(
+            self.start, self.waypoints, self.leg_durations, self.dwells, hang,
+            None if self.pickup is None else (self.pickup.climb_speed, self.pickup.lift),
+            (sd.position, sd.descent_speed, sd.slack, sd.then, sd.aside),
+        )  # fmt: skip
+        return self.t_start + sum(durs[:-1]) + sum(dws[:-1])
 
     def build(self, duration: float, hang: float | None = None) -> Reference:
         """The reference; ``hang`` [m], the CG height at which the cable is taut with the load on

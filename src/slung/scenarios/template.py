@@ -112,7 +112,7 @@ def reference_tables() -> str:
         parts += [f'### `[trajectory]` kind = "{kind}"', "", summary, ""]
         parts += [*head, *_rows(spec, skip=("kind",)), ""]
     for name, spec in (("pickup", PickupSpec), ("set_down", SetDownSpec)):
-        summary = (spec.__doc__ or "").strip().replace("\n", " ")
+        summary = (spec.__doc__ or "").strip().splitlines()[0]
         parts += [f'### `[trajectory.{name}]` (kind = "route")', "", summary, "", *head, *_rows(spec), ""]
     parts += ["### `[cable]`", "", *head, *_rows(CableSpec), ""]
     parts += ["### `[limits]`", "", *head, *_rows(Limits)]

@@ -25,6 +25,7 @@ from slung.plant.cable import (
     CS_VL,
     ELASTIC,
     MODELS,
+    RELEASED,
     SLACK,
     Z_RL,
     cable_arrays,
@@ -44,7 +45,8 @@ def cable_setup(sc: Scenario, p: np.ndarray, x: np.ndarray, builtin: bool) -> tu
     x's load entries the direction of the load). ``builtin``: the controller is a built-in, whose
     mass (c[0]) follows the cable's state."""
     nominal = sc.nominal_params
-    cp = cable_arrays(sc.cable, sc.params.L, nominal.total_mass, nominal.m, builtin)
+    release = sc.trajectory.release_time(sc.hang) if hasattr(sc.trajectory, "release_time") else math.inf
+    cp = cable_arrays(sc.cable, sc.params.L, nominal.total_mass, nominal.m, builtin, release)
     cs = new_cable_state()
     if not sc.params.load_attached:
         return cp, cs
@@ -76,9 +78,9 @@ def cable_setup(sc: Scenario, p: np.ndarray, x: np.ndarray, builtin: bool) -> tu
 def cable_metrics(sc: Scenario, cs: np.ndarray, dt: float) -> dict[str, float]:
     """The cable's figures (empty without a load): slack time [s], snaps and the largest snap
     impulse [N s], the tension's extremes [N] (the rod's least is negative where it pushed, and
-    ``rod_push_steps`` counts those steps), the first lift-off time [s] and the peak tension
-    within 2 s after it [N], the last touchdown's sink rate [m/s] and, with a set-down, the load's
-    distance from the spot [m]."""
+    ``rod_push_steps`` counts those steps); when they happened: the first lift-off time [s] and
+    the peak tension within 2 s after it [N], the last touchdown's sink rate [m/s] and, with a
+    set-down and the load on the ground at the end, its distance from the spot [m]."""
     if not sc.params.load_attached:
         return {}
     out = {
@@ -88,16 +90,15 @@ def cable_metrics(sc: Scenario, cs: np.ndarray, dt: float) -> dict[str, float]:
         "tension_max": float(cs[CS_TMAX]),
         "tension_min": float(cs[CS_TMIN]) if math.isfinite(cs[CS_TMIN]) else 0.0,
         "rod_push_steps": float(cs[CS_PUSH]),
-        "lift_off_time": float(cs[CS_LIFT]),
-        "lift_off_tension_max": float(cs[CS_LIFT_TMAX]),
-        "set_down_vz": float(cs[CS_TOUCH_VZ]) if cs[CS_TOUCH_T] >= 0.0 else -1.0,
     }
+    if cs[CS_LIFT] >= 0.0:  # the figures of events that happened (absent otherwise)
+        out["lift_off_time"] = float(cs[CS_LIFT])
+        out["lift_off_tension_max"] = float(cs[CS_LIFT_TMAX])
+    if cs[CS_TOUCH_T] >= 0.0:
+        out["set_down_vz"] = float(cs[CS_TOUCH_VZ])
     sd = getattr(sc.trajectory, "set_down", None)
-    if sd is not None:
-        spot = sd.position
-        out["set_down_error"] = (
-            float(math.hypot(cs[CS_RL] - spot[0], cs[CS_RL + 1] - spot[1])) if cs[CS_GROUND] else -1.0
-        )
+    if sd is not None and cs[CS_GROUND] != 0.0:
+        out["set_down_error"] = float(math.hypot(cs[CS_RL] - sd.position[0], cs[CS_RL + 1] - sd.position[1]))
     return out
 
 
@@ -118,7 +119,7 @@ def delivery_verdict(sc: Scenario, status: SimStatus, cs: np.ndarray) -> tuple[S
         )
     if cs[CS_TOUCH_VZ] > sc.limits.load_set_down_vz:
         return SimStatus.NOT_DELIVERED, f"it touched down at {cs[CS_TOUCH_VZ]:.3f} m/s"
-    if int(cs[CS_MODE]) != SLACK:
+    if int(cs[CS_MODE]) not in (SLACK, RELEASED):
         return SimStatus.NOT_DELIVERED, "the cable was still taut at the end"
     speed = math.hypot(cs[CS_VL], cs[CS_VL + 1])
     if speed > 1e-6:

@@ -29,6 +29,7 @@ from slung.plant.cable import (
     C_MODEL,
     C_MTAUT,
     C_MU,
+    C_RELEASE,
     CS_EVENTS,
     CS_GROUND,
     CS_JMAX,
@@ -51,6 +52,7 @@ from slung.plant.cable import (
     CS_TOUCH_Y,
     ELASTIC,
     NZ,
+    RELEASED,
     SLACK,
     TAUT,
     TETHER,
@@ -276,6 +278,14 @@ def hybrid_step(
     elastic = cp[C_MODEL] == ELASTIC
     ground_on = lim[LIM_GROUND] != 0.0
     mode = int(cs[CS_MODE])
+    if mode != RELEASED and t >= cp[C_RELEASE]:  # the hook lets go (at the first step from then)
+        if mode == TAUT:
+            to_free(x, p, w[_ZA : _ZA + NZ])
+            for i in range(6):
+                cs[CS_RL + i] = w[_ZA + Z_RL + i]
+        mode = RELEASED
+        cs[CS_MODE] = float(RELEASED)
+        cs[CS_EVENTS] += 1.0
     if mode == TAUT:
         for i in range(ix.NX):
             xa[i] = x[i]
@@ -379,7 +389,7 @@ def hybrid_step(
                 free_rk4(za, u, h_rot, p, cp, mode, grounded, left, zb, kz)
             for i in range(NZ):
                 za[i] = zb[i]
-            if grounded and mode == SLACK and not elastic:
+            if grounded and ((mode == SLACK and not elastic) or mode == RELEASED):
                 _slide(za, rx0, ry0, vx0, vy0, cp[C_MU] * p[ix.P_G], left)
             elif grounded and za[Z_VL] * vx0 + za[Z_VL + 1] * vy0 < 0.0:
                 za[Z_VL], za[Z_VL + 1] = 0.0, 0.0  # friction stops a sliding load; it does not reverse it
@@ -438,7 +448,7 @@ def hybrid_step(
         for i in range(6):
             cs[CS_RL + i] = za[Z_RL + i]
         T_end = free_deriv(za, u, h_rot, p, cp, mode, cs[CS_GROUND] != 0.0, kz[0:NZ])
-        if T_end <= 0.0:
+        if T_end <= 0.0 and mode != RELEASED:
             cs[CS_SLACK] += 1.0
         carrying = mode
         if elastic and T_end > 0.0:  # an elastic cable carries while stretched

@@ -32,6 +32,7 @@ from slung.plant import layout as ix
 from slung.plant.actuators import AC_ON, AS_OMEGA
 from slung.plant.cable import (
     C_MODEL,
+    C_RELEASE,
     CS_GROUND,
     CS_LIFT,
     CS_LIFT_TMAX,
@@ -343,7 +344,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         if estimating:
             es[ES_HROT] = h_rot
             ekf_predict(est, xe, act, cmd, False)
-        if free or (hybrid and cs[CS_MODE] != TAUT):  # slack, on the ground, elastic: free bodies
+        if free or (hybrid and (cs[CS_MODE] != TAUT or t >= cp[C_RELEASE])):  # slack, grounded, let go
             status = hybrid_step(
                 p, cp, cs, cw, c, lim, x, u, h_rot, dt, t, es, ES_ON_GROUND, ref[REF_Z], xn, kin
             )
