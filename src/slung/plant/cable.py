@@ -220,6 +220,21 @@ def cable_geometry(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     )  # fmt: skip
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _pull_at_hook(
+    a: np.ndarray, p: np.ndarray, k: float, n0: float, n1: float, n2: float, c0: float, c1: float, c2: float
+) -> None:  # fmt: skip
+    """Add what k along n at the hook does to the vehicle's velocity and body rates in a (a force
+    k [N] to their derivatives, an impulse k [N s] to themselves): k n / m and k I^-1 c, c = R_H x n_B."""
+    m = p[ix.P_M]
+    a[ix.VX] += k * n0 / m
+    a[ix.VY] += k * n1 / m
+    a[ix.VZ] += k * n2 / m
+    a[ix.P] += k * c0 / p[ix.P_IXX]
+    a[ix.Q] += k * c1 / p[ix.P_IYY]
+    a[ix.R] += k * c2 / p[ix.P_IZZ]
+
+
 @njit(cache=True, error_model="numpy")
 def free_deriv(
     z: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, cp: np.ndarray, mode: int, grounded: bool,
@@ -277,12 +292,7 @@ def free_deriv(
         rhs = n0 * a0x + n1 * a0y + n2 * a0z - nh + (ddx * ddx + ddy * ddy + ddz * ddz) / dist
         T = rhs / (inv_meff - (n0 * bx + n1 * by + n2 * bz))
     if T != 0.0:
-        out[ix.VX] += T * n0 / m
-        out[ix.VY] += T * n1 / m
-        out[ix.VZ] += T * n2 / m
-        out[ix.P] += T * c0 / Ixx
-        out[ix.Q] += T * c1 / Iyy
-        out[ix.R] += T * c2 / Izz
+        _pull_at_hook(out, p, T, n0, n1, n2, c0, c1, c2)
     for i in range(3):
         out[Z_RL + i] = z[Z_VL + i]
     out[Z_VL] = a0x + T * bx
@@ -308,12 +318,7 @@ def snap(z: np.ndarray, p: np.ndarray, e: float, load_held: bool) -> tuple[float
     if v_rel <= 0.0:
         return 0.0, v_rel, 1.0 / inv_meff
     J = (1.0 + e) * v_rel / ((0.0 if load_held else 1.0 / m_L) + inv_meff)
-    z[ix.VX] += J * n0 / m
-    z[ix.VY] += J * n1 / m
-    z[ix.VZ] += J * n2 / m
-    z[ix.P] += J * c0 / Ixx
-    z[ix.Q] += J * c1 / Iyy
-    z[ix.R] += J * c2 / Izz
+    _pull_at_hook(z, p, J, n0, n1, n2, c0, c1, c2)
     if not load_held:
         z[Z_VL] -= J * n0 / m_L
         z[Z_VL + 1] -= J * n1 / m_L
