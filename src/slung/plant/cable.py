@@ -44,7 +44,6 @@ __all__ = [
     "CABLE_PARAMS",
     "CABLE_STATE",
     "ELASTIC",
-    "FREE",
     "INEXTENSIBLE",
     "NCP",
     "NCS",
@@ -58,6 +57,7 @@ __all__ = [
     "cable_arrays",
     "cable_geometry",
     "cable_log",
+    "direction_angles",
     "free_deriv",
     "hook_kinematics",
     "new_cable_state",
@@ -77,7 +77,6 @@ TAUT, SLACK, TETHER, RELEASED = 0, 1, 2, 3
 with the load on the ground (the vehicle tethered), released (the hook let go: the bodies no
 longer joined). An elastic cable is always flown as free bodies; its state is reported as taut
 (T > 0), slack, or taut on the ground."""
-FREE = SLACK
 
 CABLE_PARAMS = Layout("cable params", [
     ("model", 1, "-"), ("e", 1, "-"), ("k", 1, "N/m"), ("c", 1, "N s/m"), ("mu", 1, "-"),
