@@ -416,3 +416,16 @@ def test_a_set_down_that_climbs_away_lets_the_cable_go():
     assert r.status is slung.SimStatus.DELIVERED, r.message
     assert r["cable_state"][-1] == 3.0 and r["z"][-1] > 3.9 and r["zL"][-1] == 0.0
     assert r.metrics()["set_down_error"] < 0.01 and r.metrics()["snaps"] == 1
+
+
+def test_pickup_deliver_on_an_elastic_cable():
+    """The same task on a stretchy cable (k = 2e4 N/m, c = 100 N s/m): the tension rises through
+    the lift-off instead of an impulse (no snaps), its peak within 1.5 m_L g; the load slides to
+    rest on its spot (friction alone once the cable is unstretched) and is DELIVERED."""
+    data = load("pickup-deliver-flc").model_dump()
+    data["cable"] = {"model": "elastic", "stiffness": 2e4, "damping": 100.0}
+    r = slung.simulate(Scenario.from_dict(data))
+    m = r.metrics()
+    assert r.status is slung.SimStatus.DELIVERED, r.message
+    assert m["snaps"] == 0 and ML * G < m["lift_off_tension_max"] <= 1.5 * ML * G
+    assert m["set_down_error"] <= 0.1 and m["tension_min"] >= 0.0

@@ -385,11 +385,17 @@ def hybrid_step(
                     kind_best = kind
         if kind_best == 0:
             rx0, ry0, vx0, vy0 = za[Z_RL], za[Z_RL + 1], za[Z_VL], za[Z_VL + 1]
+            # friction alone on the load over the step: slack, let go, or an elastic cable unstretched
+            alone = (mode == SLACK and not elastic) or mode == RELEASED
+            if grounded and elastic and mode == SLACK:
+                alone = free_deriv(za, u, h_rot, p, cp, mode, grounded, kz[0:NZ]) <= 0.0
             if clobbered:
                 free_rk4(za, u, h_rot, p, cp, mode, grounded, left, zb, kz)
             for i in range(NZ):
                 za[i] = zb[i]
-            if grounded and ((mode == SLACK and not elastic) or mode == RELEASED):
+            if grounded and alone and elastic:
+                alone = free_deriv(za, u, h_rot, p, cp, mode, grounded, kz[0:NZ]) <= 0.0
+            if grounded and alone:
                 _slide(za, rx0, ry0, vx0, vy0, cp[C_MU] * p[ix.P_G], left)
             elif grounded and za[Z_VL] * vx0 + za[Z_VL + 1] * vy0 < 0.0:
                 za[Z_VL], za[Z_VL + 1] = 0.0, 0.0  # friction stops a sliding load; it does not reverse it
