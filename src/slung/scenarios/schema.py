@@ -329,6 +329,11 @@ class Scenario(BaseModel):
                     "initial.load_slack: needs a load on a cable that can go slack (cable.model = "
                     "'inextensible' or 'elastic')"
                 )
+            if self.estimator.kind != "truth":
+                raise ValueError(
+                    "initial.load_slack: the EKF models a taut cable; fly a slack start with "
+                    "estimator.kind = 'truth'"
+                )
             if self.initial.load_slack >= self.params.L:
                 raise ValueError(
                     f"initial.load_slack: must be less than the cable length L = {self.params.L:g} m"

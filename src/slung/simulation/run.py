@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from slung.control.antiswing import A_SHAPER, AntiSwing, shape_input, shape_reference
+from slung.control.antiswing import A_ON, A_SHAPER, AntiSwing, hold_reference, shape_input, shape_reference
 from slung.control.base import NAUX, Controller
 from slung.control.compiled import CompiledController
 from slung.control.registry import kind_of
 from slung.plant import layout as ix
 from slung.plant.actuators import actuator_arrays
-from slung.plant.cable import C_MFREE, CS_MODE
+from slung.plant.cable import C_MFREE, C_MODEL, CS_GROUND, CS_MODE, CS_T, ELASTIC
 from slung.plant.load import to_hook_angles
 from slung.plant.model import params_array, with_disturbance
 from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
@@ -310,14 +310,28 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         evaluate_into(m.ref_table, t, ref_now)
         if m.shaper[A_SHAPER] != 0.0:
             shape_input(m.shaper, m.ref_table, t, ref_now, np.empty(12), st.cor)
-        xc = st.xh if m.est[E_ON] != 0.0 else st.x
-        shape_reference(m.shaper, st.shaper_state, xc, ref_now, st.cor)
-        cstate, cmd = _checked(ctrl.step(cstate, t, xc.copy(), ref_now.copy()), t)
+        xc = (st.xh if m.est[E_ON] != 0.0 else st.x).copy()
+        if carried(m, st):
+            shape_reference(m.shaper, st.shaper_state, xc, ref_now, st.cor)
+        else:  # as in the compiled loop: no load inputs, the delayed feedback held
+            xc[[ix.PHIL, ix.THETAL, ix.DPHIL, ix.DTHETAL]] = 0.0
+            if m.shaper[A_ON] != 0.0 and m.shaper[A_SHAPER] == 0.0:
+                hold_reference(st.cor, ref_now)
+        cstate, cmd = _checked(ctrl.step(cstate, t, xc, ref_now.copy()), t)
         st.cmd[:] = cmd
         run_loop(m, tm, st, s, logs, k, tm.n_steps)
         if progress is not None:
             progress(min(es[ES_K] * tm.dt, duration) / duration)
     return prep
+
+
+def carried(m: Model, st: LoopState) -> bool:
+    """Whether the cable carries the load now (the loop's test): the coupled model, the rod, or
+    an elastic cable stretched with the load in the air."""
+    p, cs = m.p, st.cs
+    if p[ix.P_LOAD] != 0.0 or p[ix.P_CABLE] == 0.0:
+        return True
+    return m.cable[C_MODEL] == ELASTIC and cs[CS_T] > 0.0 and cs[CS_GROUND] == 0.0
 
 
 def _checked(out: object, t: float) -> tuple[object, np.ndarray]:
