@@ -1,0 +1,66 @@
+"""Several vehicles carrying one point payload (plant.cooperative): µs per 1 ms RK4 step of the
+open-loop model for n = 1, 3, 6 vehicles in a symmetric hover (the cables' tensions solved
+together every derivative evaluation).
+
+Run:  python benchmarks/bench_cooperative.py
+Prints figures only (speed lives in benchmarks, not in tests).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+STEPS = 100_000
+
+
+def formation(n: int, m_P: float = 1.5, alpha: float = 0.5, L: float = 2.0):
+    """n vehicles evenly around the payload, each tilted and torqued into equilibrium."""
+    import slung
+    from slung.plant import layout as ix
+    from slung.plant.coupled import rotation_entries
+    from slung.plant.model import params_array
+
+    g = 9.81
+    T = m_P * g / (n * math.cos(alpha))
+    hook = np.array([0.0, 0.0, -0.1])
+    P, U, Z = [], [], np.zeros(n * ix.NX + 6)
+    for i in range(n):
+        beta = 2 * math.pi * i / n
+        sa, ca = math.sin(alpha), math.cos(alpha)
+        nv = np.array([-sa * math.cos(beta), -sa * math.sin(beta), -ca])
+        p = params_array(slung.Params(L=L, hook_offset=tuple(hook)))
+        p[ix.P_LOAD] = 0.0
+        f = p[ix.P_M] * g * np.array([0.0, 0.0, 1.0]) - T * nv
+        b3 = f / np.linalg.norm(f)
+        phi, theta = math.asin(-b3[1]), math.atan2(b3[0], b3[2])
+        R = np.array(rotation_entries(phi, theta, 0.0)).reshape(3, 3)
+        Z[i * ix.NX : i * ix.NX + 3] = -L * nv - R @ hook
+        Z[i * ix.NX + ix.PHI], Z[i * ix.NX + ix.THETA] = phi, theta
+        P.append(p)
+        U.append([np.linalg.norm(f), *(-np.cross(hook, R.T @ (T * nv)))])
+    return Z, np.array(U), np.array(P), np.array([m_P, 0.0, g])
+
+
+def main() -> None:
+    from slung.plant import layout as ix
+    from slung.plant.cooperative import coop_rk4
+
+    print("slung cooperative-transport model benchmark (dt = 1 ms, open loop, one-sided cables)")
+    for n in (1, 3, 6):
+        Z, U, P, pp = formation(n)
+        T, w = np.zeros(n), np.zeros(6 * (n * ix.NX + 6) + n * (n + 20))
+        coop_rk4(Z, U, np.zeros(n), P, pp, False, 1e-3, 10, T, w)  # compile
+        best = math.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            coop_rk4(Z, U, np.zeros(n), P, pp, False, 1e-3, STEPS, T, w)
+            best = min(best, (time.perf_counter() - t0) / STEPS * 1e6)
+        print(f"  {n} vehicle(s) + payload: {best:6.3f} us/step ({best / n:5.3f} per vehicle, "
+              f"{1e3 / best:,.0f}x real time)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
