@@ -1,5 +1,5 @@
-"""Several quadrotors carrying one point-mass payload, each on its own cable (issue 24, system
-(a); the first piece: the model, not yet a scenario).
+"""Several quadrotors carrying one point-mass payload, each on its own cable (the first piece of
+cooperative transport, docs/cooperative.md: the model, not yet a scenario).
 
 Maximal coordinates, as the hybrid cable's free bodies (``plant.cable``): each vehicle i is the
 coupled model's vehicle with its load detached (its 16-entry state, the load entries then the
