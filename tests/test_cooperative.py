@@ -174,3 +174,24 @@ def test_a_falling_formation_gains_exactly_the_weights_impulse():
     coop_rk4(Z, np.zeros((n, 4)), np.zeros(n), P, pp, True, 1e-3, 2000, T, w)
     masses = P[:, ix.P_M].sum() + pp[0]
     assert np.allclose(_momentum(Z, P, pp[0]) - p0, [0.0, 0.0, -masses * G * 2.0], rtol=0, atol=1e-9)
+
+
+def test_a_cable_that_would_push_goes_slack_and_the_rest_carry_on():
+    """One-sided cables: two vehicles in a symmetric hover, the second diving toward the payload
+    (no thrust). Bilateral, its cable would push (a negative tension); one-sided, it carries
+    nothing, and every acceleration equals that of the same bodies with its cable made slack
+    (longer than the distance) to 1e-12, while the first cable still carries."""
+    Z, U, P, _ = _formation(2, 1.5, 0.4)
+    U[1] = 0.0
+    pp = np.array([1.5, 0.0, G])
+    T, w = _scratch(2)
+    out_b, out_1, out_s = np.zeros_like(Z), np.zeros_like(Z), np.zeros_like(Z)
+    coop_deriv(Z, U, np.zeros(2), P, pp, True, out_b, T, w)
+    assert T[1] < -1.0  # the rod would push
+    coop_deriv(Z, U, np.zeros(2), P, pp, False, out_1, T, w)
+    assert T[1] == 0.0 and T[0] > 0.0
+    slack = P.copy()
+    slack[1, ix.P_L] = 3.0
+    T2, w2 = _scratch(2)
+    coop_deriv(Z, U, np.zeros(2), slack, pp, False, out_s, T2, w2)
+    assert np.allclose(out_1, out_s, rtol=0, atol=1e-12) and T2[0] == pytest.approx(T[0], rel=1e-12)

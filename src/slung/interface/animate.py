@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from slung.plant.cable import RELEASED, TAUT
 from slung.plant.model import load_positions, rotation
 from slung.plant.rotors import rotor_positions
 from slung.simulation.metrics import swing_angle
@@ -194,7 +195,7 @@ class _Scene:
             states[:, :8] = self.x
             self.load = load_positions(states, params)
         self.hook = np.array(params.hook_offset)
-        self.let_go = ds["cable_state"].values == 3.0 if "cable_state" in ds else None
+        self.let_go = ds["cable_state"].values == RELEASED if "cable_state" in ds else None
         self.L = params.L
         self.failure = json.loads(ds.attrs.get("scenario", "{}")).get("events", {}).get("rotor_failure")
         self.arms = rotor_positions(params.l)
@@ -253,7 +254,7 @@ class _Scene:
         if self.load is not None:
             swing = np.degrees(swing_angle(self.x[:, 6], self.x[:, 7]))
             if "cable_state" in ds:  # a slack cable or a resting load: no swing to show
-                swing = np.where(ds["cable_state"].values == 0.0, swing, np.nan)
+                swing = np.where(ds["cable_state"].values == TAUT, swing, np.nan)
             traces.append(("swing [°]", [(swing, "C3", "-")]))
         traces.append(("tracking error [m]", [(err, "C0", "-")]))
         failed = None if self.failure is None else self.failure["rotor"]

@@ -1,5 +1,6 @@
 """The hybrid cable: a one-sided constraint that pulls and never pushes (docs/physics.md, "The
-hybrid cable").
+hybrid cable"). A product departure: the thesis's cable is a rigid rod (eqs 3.24-3.32, whose
+tension may come out negative); while taut this module keeps that model (physics.md B.3).
 
 While the cable is **taut** and the load in the air, the plant is the coupled model of
 ``plant.coupled`` (physics.md B.3), unchanged. Otherwise the vehicle and the load are **free
@@ -57,10 +58,15 @@ __all__ = [
     "cable_arrays",
     "cable_geometry",
     "cable_log",
+    "cable_to",
+    "carries",
     "direction_angles",
     "free_deriv",
+    "hook_acceleration_along",
     "hook_kinematics",
+    "inverse_mass_at_hook",
     "new_cable_state",
+    "pull_at_hook",
     "snap",
     "to_coupled",
     "to_free",
@@ -181,6 +187,16 @@ def new_cable_state() -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def carries(p: np.ndarray, cp: np.ndarray, cs: np.ndarray) -> bool:
+    """Whether the cable carries the load now: the coupled model (taut, in the air), the legacy
+    rod, or an elastic cable stretched with the load off the ground. The controllers' load inputs
+    and the delayed feedback follow it."""
+    if p[ix.P_LOAD] != 0.0 or p[ix.P_CABLE] == 0.0:
+        return True
+    return cp[C_MODEL] == ELASTIC and cs[CS_T] > 0.0 and cs[CS_GROUND] == 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def hook_kinematics(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     """Hook position and velocity [m, m/s] (world) of the vehicle in state z (its first 16
     entries): h = xi + R R_H, h_dot = v + R (w x R_H); then R's nine entries."""
@@ -200,13 +216,16 @@ def hook_kinematics(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def cable_geometry(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
-    """The cable between the hook and the load of free-body state z: (|d| [m], n (3), d_dot
-    [m/s] (3), n_B = R^T n (3), c = R_H x n_B [m] (3)), d = r_L - h, n = d / |d|."""
+def cable_to(
+    z: np.ndarray, p: np.ndarray, rx: float, ry: float, rz: float, vx: float, vy: float, vz: float
+) -> tuple[float, ...]:  # fmt: skip
+    """The cable from the hook of the vehicle in state z (its first 16 entries) to a load at r
+    [m] moving at v [m/s]: (|d| [m], n (3), d_dot [m/s] (3), n_B = R^T n (3), c = R_H x n_B [m]
+    (3)), d = r - h, n = d / |d|."""
     hpx, hpy, hpz, hvx, hvy, hvz, r11, r12, r13, r21, r22, r23, r31, r32, r33 = hook_kinematics(z, p)
-    dx = z[Z_RL] - hpx
-    dy = z[Z_RL + 1] - hpy
-    dz = z[Z_RL + 2] - hpz
+    dx = rx - hpx
+    dy = ry - hpy
+    dz = rz - hpz
     dist = math.sqrt(dx * dx + dy * dy + dz * dz)
     n0, n1, n2 = dx / dist, dy / dist, dz / dist
     nb0 = r11 * n0 + r21 * n1 + r31 * n2
@@ -214,13 +233,41 @@ def cable_geometry(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     nb2 = r13 * n0 + r23 * n1 + r33 * n2
     hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
     return (
-        dist, n0, n1, n2, z[Z_VL] - hvx, z[Z_VL + 1] - hvy, z[Z_VL + 2] - hvz, nb0, nb1, nb2,
+        dist, n0, n1, n2, vx - hvx, vy - hvy, vz - hvz, nb0, nb1, nb2,
         hy * nb2 - hz * nb1, hz * nb0 - hx * nb2, hx * nb1 - hy * nb0,
     )  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _pull_at_hook(
+def cable_geometry(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
+    """:func:`cable_to` the load of free-body state z (``FREE_STATE``)."""
+    return cable_to(z, p, z[Z_RL], z[Z_RL + 1], z[Z_RL + 2], z[Z_VL], z[Z_VL + 1], z[Z_VL + 2])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def inverse_mass_at_hook(p: np.ndarray, c0: float, c1: float, c2: float) -> float:
+    """1/m_eff = 1/m + c^T I^-1 c [1/kg]: the vehicle's inverse mass at its hook along n
+    (c = R_H x n_B)."""
+    return 1.0 / p[ix.P_M] + c0 * c0 / p[ix.P_IXX] + c1 * c1 / p[ix.P_IYY] + c2 * c2 / p[ix.P_IZZ]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def hook_acceleration_along(
+    z: np.ndarray, dz: np.ndarray, p: np.ndarray, n0: float, n1: float, n2: float, nb0: float, nb1: float,
+    nb2: float, c0: float, c1: float, c2: float,
+) -> float:  # fmt: skip
+    """n . h_dd [m/s^2] for the vehicle in state z with derivative dz (its cable's pull not yet
+    in it): n . v_dot + c . w_dot + n_B . (w x (w x R_H))."""
+    hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
+    wp, wq, wr = z[ix.P], z[ix.Q], z[ix.R]
+    e0, e1, e2 = wq * hz - wr * hy, wr * hx - wp * hz, wp * hy - wq * hx
+    f0, f1, f2 = wq * e2 - wr * e1, wr * e0 - wp * e2, wp * e1 - wq * e0
+    out = n0 * dz[ix.VX] + n1 * dz[ix.VY] + n2 * dz[ix.VZ] + c0 * dz[ix.P] + c1 * dz[ix.Q] + c2 * dz[ix.R]
+    return out + nb0 * f0 + nb1 * f1 + nb2 * f2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def pull_at_hook(
     a: np.ndarray, p: np.ndarray, k: float, n0: float, n1: float, n2: float, c0: float, c1: float, c2: float
 ) -> None:  # fmt: skip
     """Add what k along n at the hook does to the vehicle's velocity and body rates in a (a force
@@ -244,10 +291,8 @@ def free_deriv(
     must be 0), plus T n at the hook; the load's is gravity, its drag (on the air at the load),
     the ground's normal force and friction when ``grounded``, and -T n (module docstring)."""
     deriv_h(z, u, h_rot, p, out)  # the vehicle alone (its load entries: 0)
-    m = p[ix.P_M]
     m_L = p[ix.P_ML]
     g = p[ix.P_G]
-    Ixx, Iyy, Izz = p[ix.P_IXX], p[ix.P_IYY], p[ix.P_IZZ]
     dist, n0, n1, n2, ddx, ddy, ddz, nb0, nb1, nb2, c0, c1, c2 = cable_geometry(z, p)
     # the load without the cable: a_L = a0 + T b
     Dx, Dy, Dz = 0.0, 0.0, 0.0
@@ -269,7 +314,6 @@ def free_deriv(
             by -= mu * n2 * uy / m_L
         else:  # stuck (static friction; hybrid checks the cone)
             a0x, a0y, bx, by = 0.0, 0.0, 0.0, 0.0
-    hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
     T = 0.0
     if mode == RELEASED:
         pass
@@ -277,21 +321,12 @@ def free_deriv(
         if dist > p[ix.P_L]:
             T = max(0.0, cp[C_K] * (dist - p[ix.P_L]) + cp[C_C] * (n0 * ddx + n1 * ddy + n2 * ddz))
     elif mode == TETHER:
-        wp, wq, wr = z[ix.P], z[ix.Q], z[ix.R]
-        # hook acceleration without the cable, along n: n . v_dot0 + c . w_dot0 + n_B . (w x (w x R_H))
-        e0 = wq * hz - wr * hy
-        e1 = wr * hx - wp * hz
-        e2 = wp * hy - wq * hx
-        f0 = wq * e2 - wr * e1
-        f1 = wr * e0 - wp * e2
-        f2 = wp * e1 - wq * e0
-        nh = n0 * out[ix.VX] + n1 * out[ix.VY] + n2 * out[ix.VZ]
-        nh += c0 * out[ix.P] + c1 * out[ix.Q] + c2 * out[ix.R] + nb0 * f0 + nb1 * f1 + nb2 * f2
-        inv_meff = 1.0 / m + c0 * c0 / Ixx + c1 * c1 / Iyy + c2 * c2 / Izz
+        nh = hook_acceleration_along(z, out, p, n0, n1, n2, nb0, nb1, nb2, c0, c1, c2)
+        inv_meff = inverse_mass_at_hook(p, c0, c1, c2)
         rhs = n0 * a0x + n1 * a0y + n2 * a0z - nh + (ddx * ddx + ddy * ddy + ddz * ddz) / dist
         T = rhs / (inv_meff - (n0 * bx + n1 * by + n2 * bz))
     if T != 0.0:
-        _pull_at_hook(out, p, T, n0, n1, n2, c0, c1, c2)
+        pull_at_hook(out, p, T, n0, n1, n2, c0, c1, c2)
     for i in range(3):
         out[Z_RL + i] = z[Z_VL + i]
     out[Z_VL] = a0x + T * bx
@@ -308,16 +343,14 @@ def snap(z: np.ndarray, p: np.ndarray, e: float, load_held: bool) -> tuple[float
     along n, applied in place (+J n at the hook, -J n on the load). Returns (J [N s], v_rel
     [m/s], m_eff [kg]); nothing when the bodies approach (v_rel <= 0). ``load_held``: the load
     does not move (held by the ground): J = (1 + e) m_eff v_rel on the vehicle alone."""
-    m = p[ix.P_M]
     m_L = p[ix.P_ML]
-    Ixx, Iyy, Izz = p[ix.P_IXX], p[ix.P_IYY], p[ix.P_IZZ]
     _, n0, n1, n2, ddx, ddy, ddz, _, _, _, c0, c1, c2 = cable_geometry(z, p)
     v_rel = n0 * ddx + n1 * ddy + n2 * ddz
-    inv_meff = 1.0 / m + c0 * c0 / Ixx + c1 * c1 / Iyy + c2 * c2 / Izz
+    inv_meff = inverse_mass_at_hook(p, c0, c1, c2)
     if v_rel <= 0.0:
         return 0.0, v_rel, 1.0 / inv_meff
     J = (1.0 + e) * v_rel / ((0.0 if load_held else 1.0 / m_L) + inv_meff)
-    _pull_at_hook(z, p, J, n0, n1, n2, c0, c1, c2)
+    pull_at_hook(z, p, J, n0, n1, n2, c0, c1, c2)
     if not load_held:
         z[Z_VL] -= J * n0 / m_L
         z[Z_VL + 1] -= J * n1 / m_L

@@ -6,7 +6,8 @@ coupled model's vehicle with its load detached (its 16-entry state, the load ent
 direction of its cable), the payload a point mass m_P at r_P with quadratic drag. Cable i joins
 vehicle i's hook h_i = xi_i + R_i R_H,i to the payload, d_i = r_P - h_i, n_i = d_i / |d_i|; its
 tension T_i >= 0 pulls the vehicle by +T_i n_i at the hook and the payload by -T_i n_i. The taut
-cables' tensions keep d_i . d_i_dd + |d_i_dot|^2 = 0 together, a linear system (derived here):
+cables' tensions keep d_i . d_i_dd + |d_i_dot|^2 = 0 together, a linear system (derived here; the
+thesis's single rigid cable, eqs 3.24-3.32, is a product departure here as in plant.cable):
 
     sum_j (n_i . n_j / m_P) T_j + T_i / m_eff,i = n_i . a_P0 - n_i . h_i_dd0 + |d_i_dot|^2 / |d_i|,
 
@@ -30,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from slung.plant import layout as ix
-from slung.plant.cable import hook_kinematics
+from slung.plant.cable import cable_to, hook_acceleration_along, inverse_mass_at_hook, pull_at_hook
 from slung.plant.coupled import deriv_h
 
 __all__ = ["MAX_VEHICLES", "TAUT_TOL", "coop_deriv", "coop_rk4", "payload_slot"]
@@ -68,25 +69,14 @@ def coop_deriv(
         oi = out[i * ix.NX : (i + 1) * ix.NX]
         p = P[i]
         deriv_h(zi, U[i], H[i], p, oi)  # the vehicle alone
-        hpx, hpy, hpz, hvx, hvy, hvz, r11, r12, r13, r21, r22, r23, r31, r32, r33 = hook_kinematics(zi, p)
-        dx, dy, dz = Z[ip] - hpx, Z[ip + 1] - hpy, Z[ip + 2] - hpz
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        n0, n1, n2 = dx / dist, dy / dist, dz / dist
-        ddx, ddy, ddz = vpx - hvx, vpy - hvy, vpz - hvz
-        nb0 = r11 * n0 + r21 * n1 + r31 * n2
-        nb1 = r12 * n0 + r22 * n1 + r32 * n2
-        nb2 = r13 * n0 + r23 * n1 + r33 * n2
-        hx, hy, hz = p[ix.P_HX], p[ix.P_HY], p[ix.P_HZ]
-        c0, c1, c2 = hy * nb2 - hz * nb1, hz * nb0 - hx * nb2, hx * nb1 - hy * nb0
-        wp, wq, wr = zi[ix.P], zi[ix.Q], zi[ix.R]
-        e0, e1, e2 = wq * hz - wr * hy, wr * hx - wp * hz, wp * hy - wq * hx
-        f0, f1, f2 = wq * e2 - wr * e1, wr * e0 - wp * e2, wp * e1 - wq * e0
-        nh = n0 * oi[ix.VX] + n1 * oi[ix.VY] + n2 * oi[ix.VZ] + c0 * oi[ix.P] + c1 * oi[ix.Q] + c2 * oi[ix.R]
-        nh += nb0 * f0 + nb1 * f1 + nb2 * f2  # the hook's acceleration without its cable, along n
+        dist, n0, n1, n2, ddx, ddy, ddz, nb0, nb1, nb2, c0, c1, c2 = cable_to(
+            zi, p, Z[ip], Z[ip + 1], Z[ip + 2], vpx, vpy, vpz
+        )
+        nh = hook_acceleration_along(zi, oi, p, n0, n1, n2, nb0, nb1, nb2, c0, c1, c2)
         g9 = geo[9 * i : 9 * i + 9]
         g9[0], g9[1], g9[2], g9[3], g9[4], g9[5] = n0, n1, n2, c0, c1, c2
         g9[6] = n0 * a0x + n1 * a0y + n2 * a0z - nh + (ddx * ddx + ddy * ddy + ddz * ddz) / dist
-        g9[7] = 1.0 / p[ix.P_M] + c0 * c0 / p[ix.P_IXX] + c1 * c1 / p[ix.P_IYY] + c2 * c2 / p[ix.P_IZZ]
+        g9[7] = inverse_mass_at_hook(p, c0, c1, c2)
         g9[8] = 1.0 if bilateral or dist >= p[ix.P_L] * (1.0 - TAUT_TOL) else 0.0  # taut
     for _ in range(n + 1):  # the active set: solve, drop the most negative one-sided tension
         for i in range(n):
@@ -123,12 +113,7 @@ def coop_deriv(
             geo[9 * i + 4],
             geo[9 * i + 5],
         )
-        oi[ix.VX] += Ti * n0 / p[ix.P_M]
-        oi[ix.VY] += Ti * n1 / p[ix.P_M]
-        oi[ix.VZ] += Ti * n2 / p[ix.P_M]
-        oi[ix.P] += Ti * c0 / p[ix.P_IXX]
-        oi[ix.Q] += Ti * c1 / p[ix.P_IYY]
-        oi[ix.R] += Ti * c2 / p[ix.P_IZZ]
+        pull_at_hook(oi, p, Ti, n0, n1, n2, c0, c1, c2)
         ax -= Ti * n0 / m_P
         ay -= Ti * n1 / m_P
         az -= Ti * n2 / m_P

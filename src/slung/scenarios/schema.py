@@ -142,34 +142,33 @@ class RouteSpec(_Plannable):
             raise ValueError("pickup and set_down are planned for the vehicle: use plan = 'vehicle'")
         return self
 
-    def release_time(self, hang: float) -> float:
-        """When the hook lets the cable go [s]: after a set-down's release hover when it climbs
-        away (the load stays on its spot), else never (inf)."""
+    def _legs(self, hang: float | None) -> tuple[list, list, list, float]:
+        """(waypoints, leg durations, dwells, landing duration) with the pick-up and set-down
+        legs expanded (``trajectory.delivery``)."""
+        if self.pickup is None and self.set_down is None:
+            return list(self.waypoints), list(self.leg_durations), list(self.dwells), self.land_duration
+        if hang is None:
+            raise ValueError("trajectory: a pickup or set_down needs the cable length (hang)")
         sd = self.set_down
-        if sd is None or sd.then != "climb":
-            return math.inf
-        _, durs, dws, _ = delivery_legs(
+        wps, durs, dws, land = delivery_legs(
             self.start, self.waypoints, self.leg_durations, self.dwells, hang,
             None if self.pickup is None else (self.pickup.climb_speed, self.pickup.lift),
-            (sd.position, sd.descent_speed, sd.slack, sd.then, sd.aside),
+            None if sd is None else (sd.position, sd.descent_speed, sd.slack, sd.then, sd.aside),
         )  # fmt: skip
+        return wps, durs, dws, (self.land_duration if sd is None else land)
+
+    def release_time(self, hang: float) -> float:
+        """When the hook lets the cable go [s]: after a set-down's release hover when it climbs
+        away (the last leg; the load stays on its spot), else never (inf)."""
+        if self.set_down is None or self.set_down.then != "climb":
+            return math.inf
+        _, durs, dws, _ = self._legs(hang)
         return self.t_start + sum(durs[:-1]) + sum(dws[:-1])
 
     def build(self, duration: float, hang: float | None = None) -> Reference:
         """The reference; ``hang`` [m], the CG height at which the cable is taut with the load on
         the ground below (L + hook drop), is needed with a pickup or a set-down."""
-        wps, durs, dws, land = self.waypoints, self.leg_durations, self.dwells, self.land_duration
-        if self.pickup is not None or self.set_down is not None:
-            if hang is None:
-                raise ValueError("trajectory: a pickup or set_down needs the cable length (hang)")
-            sd = self.set_down
-            wps, durs, dws, land = delivery_legs(
-                self.start, wps, durs, dws, hang,
-                None if self.pickup is None else (self.pickup.climb_speed, self.pickup.lift),
-                None if sd is None else (sd.position, sd.descent_speed, sd.slack, sd.then, sd.aside),
-            )  # fmt: skip
-            if sd is None:
-                land = self.land_duration
+        wps, durs, dws, land = self._legs(hang)
         return route(self.start, wps, durs, dws, self.psi, self.t_start, land,
                      self.land_altitude if self.set_down is None else 0.0, self.plan == "load")  # fmt: skip
 
@@ -365,8 +364,10 @@ class Scenario(BaseModel):
         pk = getattr(self.trajectory, "pickup", None)
         if pk is None:
             return None
-        if pk.position is not None:
-            return pk.position
+        return pk.position if pk.position is not None else self._hook_xy()
+
+    def _hook_xy(self) -> tuple[float, float]:
+        """The hook's (x, y) [m] at the start, the vehicle level at its initial yaw."""
         hx, hy, _ = self.params.hook_offset
         c, s_ = math.cos(self.initial.attitude[2]), math.sin(self.initial.attitude[2])
         return (self.initial.position[0] + c * hx - s_ * hy, self.initial.position[1] + s_ * hx + c * hy)
@@ -408,10 +409,7 @@ class Scenario(BaseModel):
                     f"{hang - TAKE_UP:.3g} m high (initial.position z = {i.position[2]:g} m), so that the "
                     "cable to the load on the ground is slack"
                 )
-            under = self.pickup_load
-            hx, hy, _ = self.params.hook_offset
-            c, s_ = math.cos(i.attitude[2]), math.sin(i.attitude[2])
-            hook_xy = (i.position[0] + c * hx - s_ * hy, i.position[1] + s_ * hx + c * hy)
+            under, hook_xy = self.pickup_load, self._hook_xy()
             if math.hypot(under[0] - hook_xy[0], under[1] - hook_xy[1]) > 0.05:
                 raise ValueError(
                     f"trajectory.pickup.position: the load at {list(under)} is not under the vehicle's hook "

@@ -36,6 +36,7 @@ from slung.plant.cable import (
     CS_LIFT,
     CS_LIFT_TMAX,
     CS_MODE,
+    CS_PUSH,
     CS_RL,
     CS_SLACK,
     CS_SNAP_J,
@@ -121,6 +122,17 @@ def free_rk4(
         zn[Z_VL + 2] = 0.0
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _rk4(
+    x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, h: float, xb: np.ndarray, k: np.ndarray
+) -> None:
+    """The coupled model's RK4 over h [s] from x into xb (k: scratch of 5 NX)."""
+    n = ix.NX
+    rk4_step(
+        x, u, h_rot, p, h, xb, k[0:n], k[n : 2 * n], k[2 * n : 3 * n], k[3 * n : 4 * n], k[4 * n : 5 * n]
+    )
+
+
 @njit(cache=True, error_model="numpy")
 def _gap(z: np.ndarray, p: np.ndarray) -> float:
     """|d| - L [m]: the cable's slack (negative) or stretch."""
@@ -145,12 +157,12 @@ def _taut_value(
     """The event function of a taut phase integrated over s from x (into xb): the tension [N]
     (slack event) or the load's height [m] (touchdown); the event is where it is <= 0 (< 0 for T)."""
     if s > 0.0:
-        rk4_step(x, u, h_rot, p, s, xb, k[0:16], k[16:32], k[32:48], k[48:64], k[64:80])
+        _rk4(x, u, h_rot, p, s, xb, k)
     else:
         for i in range(ix.NX):
             xb[i] = x[i]
     if kind == _EV_SLACK:
-        return deriv_h(xb, u, h_rot, p, k[0:16])
+        return deriv_h(xb, u, h_rot, p, k[: ix.NX])
     return load_height(xb, p)
 
 
@@ -236,11 +248,13 @@ def _direction_z(z: np.ndarray, p: np.ndarray) -> float:
     return cable_geometry(z, p)[3]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def track(cs: np.ndarray, T: float, t: float) -> None:
-    """Count a step's tension [N] at time t [s]: its extremes, and the peak after the lift-off."""
-    cs[CS_T] = T
+    """Count a step's tension [N] at time t [s]: its extremes, the rod's pushes (T < 0), and the
+    peak after the lift-off (inlined: the loop's taut steps call it too)."""
     cs[CS_TMAX] = max(cs[CS_TMAX], T)
+    if T < 0.0:
+        cs[CS_PUSH] += 1.0
     cs[CS_TMIN] = min(cs[CS_TMIN], T)
     if cs[CS_LIFT] >= 0.0 and t - cs[CS_LIFT] <= LIFT_WINDOW:
         cs[CS_LIFT_TMAX] = max(cs[CS_LIFT_TMAX], T)
@@ -304,15 +318,15 @@ def hybrid_step(
         grounded = cs[CS_GROUND] != 0.0
         if mode == TAUT:
             p[ix.P_LOAD] = 1.0
-            T0 = deriv_h(xa, u, h_rot, p, k[0:16])
+            T0 = deriv_h(xa, u, h_rot, p, k[: ix.NX])
             if T0 < 0.0 and not last:  # slack at once
                 to_free(xa, p, za)
                 cs[CS_MODE] = SLACK
                 p[ix.P_LOAD] = 0.0
                 cs[CS_EVENTS] += 1.0
                 continue
-            rk4_step(xa, u, h_rot, p, left, xb, k[0:16], k[16:32], k[32:48], k[48:64], k[64:80])
-            T_end = deriv_h(xb, u, h_rot, p, k[0:16])
+            _rk4(xa, u, h_rot, p, left, xb, k)
+            T_end = deriv_h(xb, u, h_rot, p, k[: ix.NX])
             zl = load_height(xb, p) if ground_on else 1.0
             if last or (T_end >= 0.0 and zl > 0.0):
                 for i in range(ix.NX):
@@ -328,7 +342,7 @@ def hybrid_step(
                 z0 = load_height(xa, p)
                 s_touch = _locate(True, _EV_TOUCH, xa, za, u, h_rot, p, cp, mode, grounded, left, z0, zl, w)
             s = min(s_slack, s_touch)
-            rk4_step(xa, u, h_rot, p, s, xb, k[0:16], k[16:32], k[32:48], k[48:64], k[64:80])
+            _rk4(xa, u, h_rot, p, s, xb, k)
             to_free(xb, p, za)
             p[ix.P_LOAD] = 0.0
             cs[CS_MODE] = SLACK
@@ -444,7 +458,7 @@ def hybrid_step(
         p[ix.P_LOAD] = 1.0
         for i in range(ix.NX):
             xn[i] = xa[i]
-        T_end = deriv_h(xa, u, h_rot, p, k[0:16])
+        T_end = deriv_h(xa, u, h_rot, p, k[: ix.NX])
         _set_feed(cp, c, mode, T_end, -1.0, p[ix.P_G])
     else:
         p[ix.P_LOAD] = 0.0
@@ -460,6 +474,7 @@ def hybrid_step(
         if elastic and T_end > 0.0:  # an elastic cable carries while stretched
             carrying = TETHER if cs[CS_GROUND] != 0.0 else TAUT
         _set_feed(cp, c, carrying, T_end, _direction_z(za, p), p[ix.P_G])
+    cs[CS_T] = T_end
     track(cs, T_end, t + dt)
     if status >= 0:
         for i in range(ix.NX):

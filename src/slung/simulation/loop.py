@@ -33,23 +33,17 @@ from slung.plant.actuators import AC_ON, AS_OMEGA
 from slung.plant.cable import (
     C_MODEL,
     C_RELEASE,
-    CS_GROUND,
-    CS_LIFT,
-    CS_LIFT_TMAX,
     CS_MODE,
-    CS_PUSH,
-    CS_T,
-    CS_TMAX,
-    CS_TMIN,
     ELASTIC,
     TAUT,
     cable_log,
+    carries,
 )
 from slung.plant.coupled import deriv_h, load_force_into, load_height, load_may_touch
 from slung.plant.rotors import CLIP_TOL, net_rotor_momentum
 from slung.sensing.ekf import E_ON, NE, X_P, X_XH, ekf_correct, ekf_predict
 from slung.sensing.sensors import imu_due, sense
-from slung.simulation.hybrid import LIFT_WINDOW, NCW, hybrid_step
+from slung.simulation.hybrid import NCW, hybrid_step, track
 from slung.simulation.step import (
     LIM_GROUND,
     LIM_TRACK,
@@ -293,9 +287,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                 break  # hand back to Python for an external controller sample
             if kind >= 0:
                 xs = xc
-                carried = (
-                    p[ix.P_LOAD] != 0.0 or not hybrid or (free and cs[CS_T] > 0.0 and cs[CS_GROUND] == 0.0)
-                )
+                carried = carries(p, cp, cs)
                 if not carried:  # the cable carries nothing: the load inputs say so (zero)
                     for i in range(ix.NX):
                         s.xz[i] = xc[i]
@@ -359,12 +351,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                 )
             else:
                 if p[ix.P_LOAD] != 0.0:  # the tension's record (the rod counts its pushes)
-                    cs[CS_TMAX] = max(cs[CS_TMAX], t_min)
-                    cs[CS_TMIN] = min(cs[CS_TMIN], t_min)
-                    if t_min < 0.0:
-                        cs[CS_PUSH] += 1.0
-                    if cs[CS_LIFT] >= 0.0 and t - cs[CS_LIFT] <= LIFT_WINDOW:
-                        cs[CS_LIFT_TMAX] = max(cs[CS_LIFT_TMAX], t_min)
+                    track(cs, t_min, t)
                 status = settle(p, lim, x, xn, es, ES_ON_GROUND, ref[REF_Z], kin)
         k += 1
         if status >= 0 or k == n_steps:

@@ -39,6 +39,7 @@ import numpy as np
 import xarray as xr
 
 from slung.params import Params
+from slung.plant.cable import TAUT
 
 __all__ = [
     "AFTER_STOP",
@@ -148,7 +149,7 @@ def _swing_metrics(
     wind = logged_wind(ds, "wind_L_")
     qs = quasi_static_angle(acc, vel, params, wind)
     if "cable_state" in ds:  # only a carried load swings: a slack or resting one counts as still
-        carried = ds["cable_state"].values == 0.0
+        carried = ds["cable_state"].values == TAUT
         swing = np.where(carried, swing, 0.0)
         qs = np.where(carried, qs, 0.0)
     out = {

@@ -22,7 +22,7 @@ from slung.control.compiled import CompiledController
 from slung.control.registry import kind_of
 from slung.plant import layout as ix
 from slung.plant.actuators import actuator_arrays
-from slung.plant.cable import C_MFREE, C_MODEL, CS_GROUND, CS_MODE, CS_T, ELASTIC
+from slung.plant.cable import C_MFREE, CS_MODE, carries
 from slung.plant.load import to_hook_angles
 from slung.plant.model import params_array, with_disturbance
 from slung.scenarios.schema import Limits, Scenario, ScenarioError, load
@@ -311,7 +311,7 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         if m.shaper[A_SHAPER] != 0.0:
             shape_input(m.shaper, m.ref_table, t, ref_now, np.empty(12), st.cor)
         xc = (st.xh if m.est[E_ON] != 0.0 else st.x).copy()
-        if carried(m, st):
+        if carries(m.p, m.cable, st.cs):
             shape_reference(m.shaper, st.shaper_state, xc, ref_now, st.cor)
         else:  # as in the compiled loop: no load inputs, the delayed feedback held
             xc[[ix.PHIL, ix.THETAL, ix.DPHIL, ix.DTHETAL]] = 0.0
@@ -323,15 +323,6 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         if progress is not None:
             progress(min(es[ES_K] * tm.dt, duration) / duration)
     return prep
-
-
-def carried(m: Model, st: LoopState) -> bool:
-    """Whether the cable carries the load now (the loop's test): the coupled model, the rod, or
-    an elastic cable stretched with the load in the air."""
-    p, cs = m.p, st.cs
-    if p[ix.P_LOAD] != 0.0 or p[ix.P_CABLE] == 0.0:
-        return True
-    return m.cable[C_MODEL] == ELASTIC and cs[CS_T] > 0.0 and cs[CS_GROUND] == 0.0
 
 
 def _checked(out: object, t: float) -> tuple[object, np.ndarray]:
