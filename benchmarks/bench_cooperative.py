@@ -26,7 +26,11 @@ def formation(n: int, m_P: float = 1.5, alpha: float = 0.5, L: float = 2.0):
     g = 9.81
     T = m_P * g / (n * math.cos(alpha))
     hook = np.array([0.0, 0.0, -0.1])
-    P, U, Z = [], [], np.zeros(n * ix.NX + 6)
+    from slung.plant.cooperative import C_L, C_ON, C_VEH, NC, NPAY, NPP, PP_G, PP_J, PP_M, S_Q
+
+    P, U, Z = [], [], np.zeros(n * ix.NX + NPAY)
+    Z[n * ix.NX + S_Q] = 1.0
+    C = np.zeros((n, NC))
     for i in range(n):
         beta = 2 * math.pi * i / n
         sa, ca = math.sin(alpha), math.cos(alpha)
@@ -40,23 +44,25 @@ def formation(n: int, m_P: float = 1.5, alpha: float = 0.5, L: float = 2.0):
         Z[i * ix.NX : i * ix.NX + 3] = -L * nv - R @ hook
         Z[i * ix.NX + ix.PHI], Z[i * ix.NX + ix.THETA] = phi, theta
         P.append(p)
+        C[i, C_VEH], C[i, C_L], C[i, C_ON] = i, L, 1.0
         U.append([np.linalg.norm(f), *(-np.cross(hook, R.T @ (T * nv)))])
-    return Z, np.array(U), np.array(P), np.array([m_P, 0.0, g])
+    pp = np.zeros(NPP)
+    pp[PP_M], pp[PP_G], pp[PP_J : PP_J + 3] = m_P, g, 1.0
+    return Z, np.array(U), np.array(P), C, pp
 
 
 def main() -> None:
-    from slung.plant import layout as ix
-    from slung.plant.cooperative import coop_rk4
+    from slung.plant.cooperative import coop_rk4, scratch_size
 
     print("slung cooperative-transport model benchmark (dt = 1 ms, open loop, one-sided cables)")
     for n in (1, 3, 6):
-        Z, U, P, pp = formation(n)
-        T, w = np.zeros(n), np.zeros(6 * (n * ix.NX + 6) + n * (n + 20))
-        coop_rk4(Z, U, np.zeros(n), P, pp, False, 1e-3, 10, T, w)  # compile
+        Z, U, P, C, pp = formation(n)
+        T, w = np.zeros(n), np.zeros(scratch_size(n, n))
+        coop_rk4(Z, U, np.zeros(n), P, C, pp, False, 1e-3, 10, T, w)  # compile
         best = math.inf
         for _ in range(3):
             t0 = time.perf_counter()
-            coop_rk4(Z, U, np.zeros(n), P, pp, False, 1e-3, STEPS, T, w)
+            coop_rk4(Z, U, np.zeros(n), P, C, pp, False, 1e-3, STEPS, T, w)
             best = min(best, (time.perf_counter() - t0) / STEPS * 1e6)
         print(f"  {n} vehicle(s) + payload: {best:6.3f} us/step ({best / n:5.3f} per vehicle, "
               f"{1e3 / best:,.0f}x real time)")  # fmt: skip

@@ -1,5 +1,7 @@
-"""Several vehicles carrying one point payload (plant.cooperative): the model against today's
-coupled plant (n = 1), the symmetric hover's closed form, and the conservation laws."""
+"""Several vehicles and several cables carrying one payload (plant.cooperative): the model against
+today's coupled plant (n = 1), the closed forms of symmetric hovers (point payload, plate, sling),
+the conservation laws, the snap's impulse, and an independent implementation written for the test
+(tests/coop_reference.py)."""
 
 from __future__ import annotations
 
@@ -11,8 +13,33 @@ import pytest
 import slung
 from slung.plant import layout as ix
 from slung.plant.cable import to_free
-from slung.plant.cooperative import coop_deriv, coop_rk4, payload_slot
-from slung.plant.coupled import deriv_h, load_force_into, rotation_entries
+from slung.plant.cooperative import (
+    C_ATT,
+    C_L,
+    C_ON,
+    C_VEH,
+    NC,
+    NPAY,
+    NPP,
+    PP_DRAG,
+    PP_G,
+    PP_J,
+    PP_KW,
+    PP_M,
+    PP_WIND,
+    S_Q,
+    S_V,
+    S_W,
+    attachment_kinematics,
+    coop_deriv,
+    coop_energy,
+    coop_rk4,
+    coop_snap,
+    payload_rotation,
+    payload_slot,
+    scratch_size,
+)
+from slung.plant.coupled import deriv_h, load_drag, load_force_into, load_kinematics, rotation_entries
 from slung.plant.model import params_array
 from slung.plant.rotors import net_rotor_momentum
 
@@ -20,14 +47,41 @@ G = 9.81
 
 
 def _vehicle(**over) -> np.ndarray:
-    """A vehicle's parameter array with its cable's length and hook, the load detached."""
+    """A vehicle's parameter array (no drag, no rotor inertia), the load detached."""
     p = params_array(slung.Params(**{"I_r": 0.0, "k_t": 0.0, "k_r": 0.0, **over}))
     p[ix.P_LOAD] = 0.0
     return p
 
 
-def _scratch(n: int) -> tuple[np.ndarray, np.ndarray]:
-    return np.zeros(n), np.zeros(6 * (n * ix.NX + 6) + n * (n + 20))
+def _scratch(n: int, m: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    m = n if m is None else m
+    return np.zeros(m), np.zeros(scratch_size(n, m))
+
+
+def _pp(m_P: float, drag: float = 0.0, g: float = G, J=(1.0, 1.0, 1.0), k_W: float = 0.0, wind=(0, 0, 0)):
+    pp = np.zeros(NPP)
+    pp[PP_M], pp[PP_DRAG], pp[PP_G], pp[PP_KW] = m_P, drag, g, k_W
+    pp[PP_J : PP_J + 3] = J
+    pp[PP_WIND : PP_WIND + 3] = wind
+    return pp
+
+
+def _cables(rows) -> np.ndarray:
+    """Cable rows (vehicle, L, attachment point), attached."""
+    C = np.zeros((len(rows), NC))
+    for k, (v, L, s) in enumerate(rows):
+        C[k, C_VEH], C[k, C_L], C[k, C_ATT : C_ATT + 3], C[k, C_ON] = v, L, s, 1.0
+    return C
+
+
+def _state(n: int) -> np.ndarray:
+    Z = np.zeros(n * ix.NX + NPAY)
+    Z[payload_slot(n) + S_Q] = 1.0
+    return Z
+
+
+def _R(x: np.ndarray) -> np.ndarray:
+    return np.array(rotation_entries(x[ix.PHI], x[ix.THETA], x[ix.PSI])).reshape(3, 3)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -50,130 +104,271 @@ def test_one_vehicle_is_todays_coupled_plant(seed):
     F = np.zeros(3)
     load_force_into(x, u, pc, np.zeros(ix.NX), np.zeros(6), F)
     kin = np.zeros(6)
-    from slung.plant.coupled import load_drag, load_kinematics
-
     load_kinematics(x, pc, kin)
     D = np.array(load_drag(pc, *kin[3:]))
     a_load = (D - F) / params.m_L - [0, 0, G]  # F = D_L - m_L (a_L + g e3)
     z = np.zeros(ix.NX + 6)
     to_free(x, pc, z)
+    Z = _state(1)
+    Z[: ix.NX] = z[: ix.NX]
+    Z[ix.PHIL : ix.THETAL + 1] = 0.0
+    Z[ix.DPHIL : ix.NX] = 0.0
+    ip = payload_slot(1)
+    Z[ip : ip + 6] = z[ix.NX :]
     pv = pc.copy()
     pv[ix.P_LOAD] = 0.0
-    out = np.zeros_like(z)
+    out = np.zeros_like(Z)
     T, w = _scratch(1)
-    pp = np.array([params.m_L, 0.5 * params.rho * params.S_L, G])
-    coop_deriv(z, u[None, :], np.array([h]), pv[None, :], pp, True, out, T, w)
+    pp = _pp(params.m_L, 0.5 * params.rho * params.S_L)
+    coop_deriv(
+        Z, u[None, :], np.array([h]), pv[None, :], _cables([(0, params.L, (0, 0, 0))]), pp, True, out, T, w
+    )
     for name in ("VX", "VY", "VZ", "P", "Q", "R"):
         i = getattr(ix, name)
         assert out[i] == pytest.approx(ref[i], rel=1e-9, abs=1e-9), name
-    ip = payload_slot(1)
     assert np.allclose(out[ip + 3 : ip + 6], a_load, rtol=1e-9, atol=1e-9)
-    n = (
-        z[ip : ip + 3] - (x[:3] + np.array(rotation_entries(*x[3:6])).reshape(3, 3) @ params.hook_offset)
-    ) / params.L
+    n = (Z[ip : ip + 3] - (x[:3] + _R(x) @ params.hook_offset)) / params.L
     assert T[0] == pytest.approx(F @ n, rel=1e-9)
 
 
-def _formation(n: int, m_P: float, alpha: float, L: float = 2.0):
-    """n vehicles evenly around a payload at the origin, cables at alpha from the vertical, each
-    vehicle tilted and torqued so that it is in equilibrium under T = m_P g / (n cos alpha)."""
+def _balance(Z, P, U, i, force_world, hook):
+    """Tilt vehicle i and set its inputs so that it is in equilibrium under a cable pull
+    ``force_world`` at its hook (its position given, its yaw 0)."""
+    p = P[i]
+    f = p[ix.P_M] * G * np.array([0, 0, 1.0]) - force_world  # u R e3 = m g e3 - F
+    b3 = f / np.linalg.norm(f)
+    phi, theta = math.asin(-b3[1]), math.atan2(b3[0], b3[2])
+    x = Z[i * ix.NX : (i + 1) * ix.NX]
+    x[ix.PHI], x[ix.THETA] = phi, theta
+    torque = -np.cross(hook, _R(x).T @ force_world)  # cancels the cable's moment about the CG
+    U[i] = [np.linalg.norm(f), *torque]
+
+
+def _formation(n: int, m_P: float, alpha: float, L: float = 2.0, attach_radius: float = 0.0):
+    """n vehicles evenly around a payload at the origin (their cables' attachment points on a
+    circle of ``attach_radius``), cables at alpha from the vertical, each vehicle tilted and
+    torqued so that it is in equilibrium under T = m_P g / (n cos alpha)."""
     T = m_P * G / (n * math.cos(alpha))
     hook = np.array([0.0, 0.0, -0.1])
-    P, U, Z = [], [], np.zeros(n * ix.NX + 6)
+    P = np.array([_vehicle(hook_offset=tuple(hook)) for _ in range(n)])
+    Z, U, rows = _state(n), np.zeros((n, 4)), []
     for i in range(n):
         beta = 2 * math.pi * i / n
-        nvec = np.array(
-            [-math.sin(alpha) * math.cos(beta), -math.sin(alpha) * math.sin(beta), -math.cos(alpha)]
-        )
-        p = _vehicle(L=L, hook_offset=tuple(hook))
-        f = p[ix.P_M] * G * np.array([0, 0, 1.0]) - T * nvec  # u R e3 = m g e3 - T n
-        b3 = f / np.linalg.norm(f)
-        phi, theta = math.asin(-b3[1]), math.atan2(b3[0], b3[2])
-        R = np.array(rotation_entries(phi, theta, 0.0)).reshape(3, 3)
-        torque = -np.cross(hook, R.T @ (T * nvec))  # cancels the cable's moment about the CG
-        xi = -L * nvec - R @ hook
-        Z[i * ix.NX : i * ix.NX + 3] = xi
-        Z[i * ix.NX + ix.PHI], Z[i * ix.NX + ix.THETA] = phi, theta
-        P.append(p)
-        U.append([np.linalg.norm(f), *torque])
-    return Z, np.array(U), np.array(P), T
+        out = np.array([math.cos(beta), math.sin(beta), 0.0])
+        nvec = -math.sin(alpha) * out - math.cos(alpha) * np.array([0, 0, 1.0])
+        s = attach_radius * out
+        rows.append((i, L, tuple(s)))
+        x = Z[i * ix.NX : (i + 1) * ix.NX]
+        _balance(Z, P, U, i, T * nvec, hook)
+        x[:3] = s - L * nvec - _R(x) @ hook
+    return Z, U, P, _cables(rows), T
 
 
-@pytest.mark.parametrize(("n", "alpha"), [(3, 0.5), (4, 0.3), (6, 0.7)])
-def test_a_symmetric_hover_holds_with_the_closed_form_tension(n, alpha):
-    """Vehicles evenly around the payload, cables at alpha from the vertical, each tilted to
-    balance its cable: every tension is m_P g / (n cos alpha) to 1e-9 and nothing accelerates."""
-    Z, U, P, T_exact = _formation(n, 1.5, alpha)
+@pytest.mark.parametrize(
+    ("n", "alpha", "radius"), [(3, 0.5, 0.0), (4, 0.3, 0.0), (6, 0.7, 0.0), (4, 0.4, 0.5)]
+)
+def test_a_symmetric_hover_holds_with_the_closed_form_tension(n, alpha, radius):
+    """Vehicles evenly around the payload (a point, or a plate with the cables at its corners),
+    cables at alpha from the vertical, each tilted to balance its cable: every tension is
+    m_P g / (n cos alpha) to 1e-9 and nothing accelerates or turns."""
+    Z, U, P, C, T_exact = _formation(n, 1.5, alpha, attach_radius=radius)
     out = np.zeros_like(Z)
     T, w = _scratch(n)
-    coop_deriv(Z, U, np.zeros(n), P, np.array([1.5, 0.0, G]), False, out, T, w)
+    coop_deriv(Z, U, np.zeros(n), P, C, _pp(1.5, J=(0.2, 0.2, 0.3)), False, out, T, w)
     assert np.allclose(T, T_exact, rtol=1e-9, atol=0)
     for i in range(n):
         assert np.allclose(out[i * ix.NX + ix.VX : i * ix.NX + ix.R + 1], 0.0, atol=1e-9)
-    assert np.allclose(out[payload_slot(n) + 3 :], 0.0, atol=1e-9)
+    assert np.allclose(out[payload_slot(n) + S_V :], 0.0, atol=1e-9)
 
 
-def _energy(Z, P, m_P, g=G):
-    n = P.shape[0]
-    e = 0.0
-    for i in range(n):
-        x, p = Z[i * ix.NX : (i + 1) * ix.NX], P[i]
-        v, wb = x[ix.VX : ix.VZ + 1], x[ix.P : ix.R + 1]
-        inertia = np.array([p[ix.P_IXX], p[ix.P_IYY], p[ix.P_IZZ]])
-        e += 0.5 * p[ix.P_M] * v @ v + 0.5 * np.sum(inertia * wb * wb) + p[ix.P_M] * g * x[ix.Z]
-    ip = payload_slot(n)
-    vp = Z[ip + 3 : ip + 6]
-    return e + 0.5 * m_P * vp @ vp + m_P * g * Z[ip + 2]
+def test_a_sling_hover_holds_with_the_closed_form_tension():
+    """One vehicle, a 1 m beam on a two-leg sling of 1.2 m legs from its hook to the beam's
+    ends: each leg carries m_P g / (2 cos beta), beta the legs' half-angle, and nothing moves."""
+    m_P, L, half = 1.0, 1.2, 0.5
+    beta = math.asin(half / L)
+    P = np.array([_vehicle()])
+    C = _cables([(0, L, (-half, 0.0, 0.0)), (0, L, (half, 0.0, 0.0))])
+    Z, U = _state(1), np.zeros((1, 4))
+    hook = P[0, ix.P_HX : ix.P_HZ + 1]
+    Z[:3] = np.array([0.0, 0.0, L * math.cos(beta)]) - hook
+    U[0, 0] = (P[0, ix.P_M] + m_P) * G
+    out = np.zeros_like(Z)
+    T, w = _scratch(1, 2)
+    coop_deriv(Z, U, np.zeros(1), P, C, _pp(m_P, J=(0.01, 1 / 12, 1 / 12)), False, out, T, w)
+    assert np.allclose(T, m_P * G / (2 * math.cos(beta)), rtol=1e-9)
+    assert np.allclose(out[ix.VX : ix.R + 1], 0.0, atol=1e-9)
+    assert np.allclose(out[payload_slot(1) + S_V :], 0.0, atol=1e-9)
 
 
-def _spinning(g: float):
+def _spinning(g: float, radius: float = 0.0, spin: float = 1.2):
     """Three vehicles and the payload spinning rigidly about the vertical through the payload."""
-    n, m_P, spin = 3, 1.5, 1.2
-    Z, _, P, _ = _formation(n, m_P, 0.5)
+    n, m_P = 3, 1.5
+    Z, _, P, C, _ = _formation(n, m_P, 0.5, attach_radius=radius)
     P[:, ix.P_G] = g
     for i in range(n):  # v = spin e3 x r, body rates the same spin
         x = Z[i * ix.NX : (i + 1) * ix.NX]
         x[ix.VX : ix.VY + 1] = spin * np.array([-x[ix.Y], x[ix.X]])
-        R = np.array(rotation_entries(x[ix.PHI], x[ix.THETA], x[ix.PSI])).reshape(3, 3)
-        x[ix.P : ix.R + 1] = R.T @ [0.0, 0.0, spin]
-    return Z, P, np.array([m_P, 0.0, g])
+        x[ix.P : ix.R + 1] = _R(x).T @ [0.0, 0.0, spin]
+    Z[payload_slot(n) + S_W + 2] = spin
+    return Z, P, C, _pp(m_P, g=g, J=(0.05, 0.05, 0.09))
 
 
 def _momentum(Z, P, m_P):
     n = P.shape[0]
-    return sum(P[i, ix.P_M] * Z[i * ix.NX + ix.VX : i * ix.NX + ix.VZ + 1] for i in range(n)) + m_P * Z[-3:]
+    ip = payload_slot(n)
+    return (
+        sum(P[i, ix.P_M] * Z[i * ix.NX + ix.VX : i * ix.NX + ix.VZ + 1] for i in range(n))
+        + m_P * Z[ip + S_V : ip + S_V + 3]
+    )
 
 
-def test_a_spinning_formation_conserves_energy_and_keeps_its_cables():
-    """Zero gravity, thrusts and drag off, the formation spinning: over 10 s at 1 ms the total
-    energy is conserved to 1e-6 relative, the linear momentum to 1e-9, and every cable stays
-    taut (the spin pulls it) at its length (1e-9)."""
-    Z, P, pp = _spinning(0.0)
+def _angular_momentum(Z, P, pp):
+    """About the origin, world axes: every body's r x m v + R J W."""
     n = P.shape[0]
-    e0, p0 = _energy(Z, P, pp[0], 0.0), _momentum(Z, P, pp[0])
+    out = np.zeros(3)
+    for i in range(n):
+        x, p = Z[i * ix.NX : (i + 1) * ix.NX], P[i]
+        J = p[[ix.P_IXX, ix.P_IYY, ix.P_IZZ]]
+        out += np.cross(x[:3], p[ix.P_M] * x[ix.VX : ix.VZ + 1]) + _R(x) @ (J * x[ix.P : ix.R + 1])
+    ip = payload_slot(n)
+    R = np.array(payload_rotation(Z, ip)).reshape(3, 3)
+    W = Z[ip + S_W : ip + S_W + 3]
+    return (
+        out + np.cross(Z[ip : ip + 3], pp[PP_M] * Z[ip + S_V : ip + S_V + 3]) + R @ (pp[PP_J : PP_J + 3] * W)
+    )
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.4])
+def test_a_spinning_formation_conserves_energy_and_keeps_its_cables(radius):
+    """Zero gravity, thrusts and drag off, one-sided cables, the formation spinning (about a point
+    payload, or a plate with the cables at its rim): over 10 s at 1 ms the total energy is
+    conserved to 1e-6 relative, the linear and angular momenta to 1e-9, and every cable stays taut
+    (the spin pulls it) at its length (1e-9)."""
+    Z, P, C, pp = _spinning(0.0, radius)
+    n = P.shape[0]
+    e0, p0, h0 = coop_energy(Z, P, pp), _momentum(Z, P, pp[PP_M]), _angular_momentum(Z, P, pp)
     T, w = _scratch(n)
-    coop_rk4(Z, np.zeros((n, 4)), np.zeros(n), P, pp, True, 1e-3, 10_000, T, w)
-    assert abs(_energy(Z, P, pp[0], 0.0) - e0) <= 1e-6 * abs(e0)
-    assert np.allclose(_momentum(Z, P, pp[0]), p0, rtol=0, atol=1e-9)
+    coop_rk4(Z, np.zeros((n, 4)), np.zeros(n), P, C, pp, False, 1e-3, 10_000, T, w)
+    assert abs(coop_energy(Z, P, pp) - e0) <= 1e-6 * abs(e0)
+    assert np.allclose(_momentum(Z, P, pp[PP_M]), p0, rtol=0, atol=1e-9)
+    assert np.allclose(_angular_momentum(Z, P, pp), h0, rtol=0, atol=1e-9)
     assert np.all(T > 0.0)
     ip = payload_slot(n)
-    for i in range(n):
-        x = Z[i * ix.NX : (i + 1) * ix.NX]
-        R = np.array(rotation_entries(x[ix.PHI], x[ix.THETA], x[ix.PSI])).reshape(3, 3)
-        hook = x[:3] + R @ P[i, ix.P_HX : ix.P_HZ + 1]
-        assert abs(np.linalg.norm(Z[ip : ip + 3] - hook) - 2.0) < 1e-9
+    for k in range(n):
+        x = Z[k * ix.NX : (k + 1) * ix.NX]
+        hook = x[:3] + _R(x) @ P[k, ix.P_HX : ix.P_HZ + 1]
+        a = np.array(attachment_kinematics(Z, ip, C, k)[:3])
+        assert abs(np.linalg.norm(a - hook) - 2.0) < 1e-9
 
 
 def test_a_falling_formation_gains_exactly_the_weights_impulse():
-    """The same in gravity: over 2 s the linear momentum changes by exactly -(sum m) g t e3 (the
-    cables' forces cancel in pairs), to 1e-9."""
-    Z, P, pp = _spinning(G)
+    """The same plate in gravity: over 2 s the linear momentum changes by exactly -(sum m) g t e3
+    (the cables' forces cancel in pairs), to 1e-9."""
+    Z, P, C, pp = _spinning(G, 0.4)
     n = P.shape[0]
-    p0 = _momentum(Z, P, pp[0])
+    p0 = _momentum(Z, P, pp[PP_M])
     T, w = _scratch(n)
-    coop_rk4(Z, np.zeros((n, 4)), np.zeros(n), P, pp, True, 1e-3, 2000, T, w)
-    masses = P[:, ix.P_M].sum() + pp[0]
-    assert np.allclose(_momentum(Z, P, pp[0]) - p0, [0.0, 0.0, -masses * G * 2.0], rtol=0, atol=1e-9)
+    coop_rk4(Z, np.zeros((n, 4)), np.zeros(n), P, C, pp, False, 1e-3, 2000, T, w)
+    masses = P[:, ix.P_M].sum() + pp[PP_M]
+    assert np.allclose(_momentum(Z, P, pp[PP_M]) - p0, [0.0, 0.0, -masses * G * 2.0], rtol=0, atol=1e-9)
+
+
+def _power(Z, U, P):
+    """The thrusts' and torques' power [W]: u (R e3) . v + tau . w per vehicle."""
+    out = 0.0
+    for i in range(P.shape[0]):
+        x = Z[i * ix.NX : (i + 1) * ix.NX]
+        out += U[i, 0] * (_R(x)[:, 2] @ x[ix.VX : ix.VZ + 1]) + U[i, 1:] @ x[ix.P : ix.R + 1]
+    return out
+
+
+def test_the_energy_changes_by_exactly_the_thrusts_work():
+    """Thrusts and torques on (different for each vehicle), drag off, a plate on four cables,
+    gravity: over 5 s the total energy changes by the inputs' work integrated along the run (the
+    power appended to the state and integrated by the same RK4), to 1e-6 relative."""
+    Z, U, P, C, _ = _formation(4, 2.0, 0.4, attach_radius=0.5)
+    U = U * np.array([1.02, 1.0, 1.0, 1.0]) + np.array([[0.0, 0.01, -0.02, 0.005]] * 4) * [
+        [1],
+        [-1],
+        [0.5],
+        [2],
+    ]
+    pp = _pp(2.0, J=(0.17, 0.17, 0.33))
+    n, dt = 4, 1e-3
+    T, w = _scratch(n)
+    e0 = coop_energy(Z, P, pp)
+    work = 0.0
+
+    def f(z):
+        out = np.zeros_like(z)
+        coop_deriv(z, U, np.zeros(n), P, C, pp, False, out, T, w[6 * len(z) + n :])
+        return out, _power(z, U, P)
+
+    for _ in range(5000):
+        k1, p1 = f(Z)
+        k2, p2 = f(Z + 0.5 * dt * k1)
+        k3, p3 = f(Z + 0.5 * dt * k2)
+        k4, p4 = f(Z + dt * k3)
+        Z = Z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        work += dt / 6 * (p1 + 2 * p2 + 2 * p3 + p4)
+    change = coop_energy(Z, P, pp) - e0
+    assert abs(work) > 10.0  # the inputs did real work
+    assert abs(change - work) <= 1e-6 * abs(work)
+
+
+def test_a_free_rigid_payload_conserves_its_angular_momentum():
+    """The payload alone (its cables released), tumbling about all three axes in zero gravity:
+    R J W is conserved over 10 s at 1 ms to 1e-9, and its energy to 1e-9 relative."""
+    P = np.array([_vehicle(g=0.0)])
+    C = _cables([(0, 2.0, (0.5, 0.0, 0.0))])
+    C[0, C_ON] = 0.0
+    pp = _pp(2.0, g=0.0, J=(0.1, 0.2, 0.3))
+    Z = _state(1)
+    Z[2] = 10.0
+    ip = payload_slot(1)
+    Z[ip + S_W : ip + S_W + 3] = [1.0, 2.0, 0.5]
+    R0 = np.array(payload_rotation(Z, ip)).reshape(3, 3)
+    h0 = R0 @ (pp[PP_J : PP_J + 3] * Z[ip + S_W : ip + S_W + 3])
+    e0 = coop_energy(Z, P, pp)
+    T, w = _scratch(1)
+    coop_rk4(Z, np.zeros((1, 4)), np.zeros(1), P, C, pp, False, 1e-3, 10_000, T, w)
+    R = np.array(payload_rotation(Z, ip)).reshape(3, 3)
+    h = R @ (pp[PP_J : PP_J + 3] * Z[ip + S_W : ip + S_W + 3])
+    assert np.linalg.norm(R.T @ R0 - np.eye(3)) > 0.5  # it did tumble
+    assert np.allclose(h, h0, rtol=0, atol=1e-9)
+    assert abs(coop_energy(Z, P, pp) - e0) <= 1e-9 * e0
+
+
+def test_a_snap_stops_the_separation_and_keeps_the_momentum():
+    """Two vehicles on cables to a plate; the plate falling away from them, one cable at its
+    length (snapping), the other taut: the impulses leave no cable separating (n . d_dot <= 0,
+    the snapping one exactly 0 with e = 0), are non-negative, and the bodies' linear momentum and
+    angular momentum are unchanged (1e-12)."""
+    Z, _, P, C, _ = _formation(2, 1.5, 0.3, attach_radius=0.3)
+    pp = _pp(1.5, J=(0.05, 0.05, 0.09))
+    n = 2
+    ip = payload_slot(n)
+    Z[ip + S_V : ip + S_V + 3] = [0.3, -0.2, -1.0]  # falling away from both vehicles
+    Z[ip + S_W : ip + S_W + 3] = [0.4, 0.0, 0.0]
+    p0 = _momentum(Z, P, pp[PP_M]) + 0.0
+    h0 = _angular_momentum(Z, P, pp)
+    J = np.zeros(2)
+    w = np.zeros(scratch_size(n, 2) + len(Z))
+    coop_snap(Z, P, C, pp, np.array([1.0, 0.0]), 0.0, J, w)
+    assert np.all(J >= 0.0) and J[0] > 0.1
+    assert np.allclose(_momentum(Z, P, pp[PP_M]), p0, atol=1e-12)
+    assert np.allclose(_angular_momentum(Z, P, pp), h0, atol=1e-12)
+    for k in range(2):
+        x = Z[k * ix.NX : (k + 1) * ix.NX]
+        R = _R(x)
+        hook = P[k, ix.P_HX : ix.P_HZ + 1]
+        hv = x[ix.VX : ix.VZ + 1] + R @ np.cross(x[ix.P : ix.R + 1], hook)
+        a = np.array(attachment_kinematics(Z, ip, C, k))
+        d = a[:3] - (x[:3] + R @ hook)
+        sep = d @ (a[3:] - hv) / np.linalg.norm(d)
+        assert sep <= 1e-12
+        if J[k] > 0.0:
+            assert abs(sep) <= 1e-12
 
 
 def test_a_cable_that_would_push_goes_slack_and_the_rest_carry_on():
@@ -181,17 +376,17 @@ def test_a_cable_that_would_push_goes_slack_and_the_rest_carry_on():
     (no thrust). Bilateral, its cable would push (a negative tension); one-sided, it carries
     nothing, and every acceleration equals that of the same bodies with its cable made slack
     (longer than the distance) to 1e-12, while the first cable still carries."""
-    Z, U, P, _ = _formation(2, 1.5, 0.4)
+    Z, U, P, C, _ = _formation(2, 1.5, 0.4)
     U[1] = 0.0
-    pp = np.array([1.5, 0.0, G])
+    pp = _pp(1.5)
     T, w = _scratch(2)
     out_b, out_1, out_s = np.zeros_like(Z), np.zeros_like(Z), np.zeros_like(Z)
-    coop_deriv(Z, U, np.zeros(2), P, pp, True, out_b, T, w)
+    coop_deriv(Z, U, np.zeros(2), P, C, pp, True, out_b, T, w)
     assert T[1] < -1.0  # the rod would push
-    coop_deriv(Z, U, np.zeros(2), P, pp, False, out_1, T, w)
+    coop_deriv(Z, U, np.zeros(2), P, C, pp, False, out_1, T, w)
     assert T[1] == 0.0 and T[0] > 0.0
-    slack = P.copy()
-    slack[1, ix.P_L] = 3.0
+    slack = C.copy()
+    slack[1, C_L] = 3.0
     T2, w2 = _scratch(2)
-    coop_deriv(Z, U, np.zeros(2), slack, pp, False, out_s, T2, w2)
+    coop_deriv(Z, U, np.zeros(2), P, slack, pp, False, out_s, T2, w2)
     assert np.allclose(out_1, out_s, rtol=0, atol=1e-12) and T2[0] == pytest.approx(T[0], rel=1e-12)
