@@ -416,7 +416,6 @@ if __name__ == "__main__":
 
     # 4) energy conservation of a spinning, free-falling pair (u = 0) with a taut cable
     Z4 = Z1.copy()
-    Z4[48 - 32 + 3 : 48 - 32 + 6] = 0  # (index helper no-op)
     Z4[16 + 3 : 16 + 6] = (1.5, 0.0, 0.0)  # payload moving sideways -> swings/spins
     U4 = np.array([[0.0, 0, 0, 0]])
     E0 = reference_energy(Z4, veh1, pay)

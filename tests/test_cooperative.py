@@ -390,3 +390,82 @@ def test_a_cable_that_would_push_goes_slack_and_the_rest_carry_on():
     T2, w2 = _scratch(2)
     coop_deriv(Z, U, np.zeros(2), P, slack, pp, False, out_s, T2, w2)
     assert np.allclose(out_1, out_s, rtol=0, atol=1e-12) and T2[0] == pytest.approx(T[0], rel=1e-12)
+
+
+def _reference_args(P, C, pp):
+    from coop_reference import reference_deriv  # noqa: F401 (tests/ is on the path)
+
+    vehicles = [
+        {
+            "m": p[ix.P_M],
+            "I": tuple(p[[ix.P_IXX, ix.P_IYY, ix.P_IZZ]]),
+            "hook": tuple(p[ix.P_HX : ix.P_HZ + 1]),
+        }
+        for p in P
+    ]
+    cables = [
+        {"vehicle": int(c[C_VEH]), "L": c[C_L], "attach": tuple(c[C_ATT : C_ATT + 3]), "on": bool(c[C_ON])}
+        for c in C
+    ]
+    payload = {
+        "m": pp[PP_M], "J": tuple(pp[PP_J : PP_J + 3]), "kd": pp[PP_DRAG], "k_W": pp[PP_KW],
+        "wind": tuple(pp[PP_WIND : PP_WIND + 3]), "g": pp[PP_G],
+    }  # fmt: skip
+    return vehicles, cables, payload
+
+
+@pytest.mark.parametrize("case", ["point3", "plate4", "sling2", "mixed"])
+@pytest.mark.parametrize("seed", range(3))
+def test_the_model_equals_an_independent_implementation(case, seed):
+    """Against tests/coop_reference.py (written for this test from the equations alone: Newton-Euler
+    per body, the cables' constraint Jacobian and an exact LCP over the taut cables): at random
+    tilted, spinning states, with the payload's drag in a wind and its rotational damping, one-sided
+    and bilateral, every derivative and tension agrees to 1e-9."""
+    from coop_reference import reference_deriv
+
+    rng = np.random.default_rng(seed)
+    n, radius = {"point3": (3, 0.0), "plate4": (4, 0.5), "sling2": (1, 0.0), "mixed": (2, 0.3)}[case]
+    if case == "sling2":
+        P = np.array([_vehicle(hook_offset=(0.02, -0.01, -0.1))])
+        C = _cables([(0, 1.2, (-0.5, 0.0, 0.0)), (0, 1.2, (0.5, 0.0, 0.0))])
+        Z, U = _state(1), np.zeros((1, 4))
+        Z[:3] = [0.0, 0.0, 1.2 * math.cos(math.asin(0.5 / 1.2)) + 0.1]
+        U[0, 0] = 3.0 * G
+    else:
+        Z, U, P, C, _ = _formation(n, 1.5, 0.45, attach_radius=radius)
+        if case == "mixed":  # a second cable on vehicle 0's hook, to a third attachment point
+            C = np.vstack([C, C[:1]])
+            C[-1, C_ATT : C_ATT + 3] = [0.0, 0.3, 0.0]
+    pp = _pp(1.5, drag=0.3, J=(0.08, 0.11, 0.17), k_W=0.02, wind=(2.0, -1.0, 0.3))
+    ip = payload_slot(n)
+    # random velocities and rates, a tilted payload
+    for i in range(n):
+        x = Z[i * ix.NX : (i + 1) * ix.NX]
+        x[ix.VX : ix.VZ + 1] = rng.normal(0, 0.5, 3)
+        x[ix.P : ix.R + 1] = rng.normal(0, 0.5, 3)
+    q = rng.normal(0, 0.1, 4) + [1.0, 0, 0, 0]
+    Z[ip + S_Q : ip + S_Q + 4] = q / np.linalg.norm(q)
+    Z[ip + S_V : ip + S_V + 3] = rng.normal(0, 0.5, 3)
+    Z[ip + S_W : ip + S_W + 3] = rng.normal(0, 0.8, 3)
+    U = U + rng.normal(0, 0.3, U.shape) * [[3.0, 0.1, 0.1, 0.1]]
+    m = C.shape[0]
+    # the cables' lengths set to the distances at this state (taut), one of them 2 cm longer (slack)
+    for k in range(m):
+        i = int(C[k, C_VEH])
+        x = Z[i * ix.NX : (i + 1) * ix.NX]
+        hook = x[:3] + _R(x) @ P[i, ix.P_HX : ix.P_HZ + 1]
+        C[k, C_L] = np.linalg.norm(np.array(attachment_kinematics(Z, ip, C, k)[:3]) - hook)
+    if m > 2:
+        C[m - 1, C_L] += 0.02
+    vehicles, cables, payload = _reference_args(P, C, pp)
+    for bilateral in (False, True):
+        out = np.zeros_like(Z)
+        T, w = _scratch(n, m)
+        coop_deriv(Z, U, np.zeros(n), P, C, pp, bilateral, out, T, w)
+        dZ, T_ref = reference_deriv(Z, U, vehicles, cables, payload, bilateral=bilateral)
+        rows = [i * ix.NX + j for i in range(n) for j in range(ix.NX) if j not in (6, 7, 14, 15)]
+        rows += list(range(ip, ip + NPAY))
+        assert np.allclose(out[rows], dZ[rows], rtol=1e-9, atol=1e-9), (bilateral, out[rows] - dZ[rows])
+        assert np.allclose(T, T_ref, rtol=1e-9, atol=1e-9), (bilateral, T, T_ref)
+        if not bilateral and m > 2:
+            assert T[m - 1] == 0.0  # the slack one
