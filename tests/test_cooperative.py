@@ -443,7 +443,7 @@ def test_the_model_equals_an_independent_implementation(case, seed):
         x = Z[i * ix.NX : (i + 1) * ix.NX]
         x[ix.VX : ix.VZ + 1] = rng.normal(0, 0.5, 3)
         x[ix.P : ix.R + 1] = rng.normal(0, 0.5, 3)
-    q = rng.normal(0, 0.1, 4) + [1.0, 0, 0, 0]
+    q = rng.normal(0, 0.1, 4) + np.array([1.0, 0, 0, 0])
     Z[ip + S_Q : ip + S_Q + 4] = q / np.linalg.norm(q)
     Z[ip + S_V : ip + S_V + 3] = rng.normal(0, 0.5, 3)
     Z[ip + S_W : ip + S_W + 3] = rng.normal(0, 0.8, 3)
