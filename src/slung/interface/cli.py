@@ -84,11 +84,15 @@ def run(
     csv: Annotated[bool, typer.Option("--csv", help="also write DIR/result.csv (every variable)")] = False,
 ) -> None:
     """Run one scenario: DIR/result.nc, DIR/metrics.json and the figures."""
+    from slung.coop import is_cooperative
     from slung.interface.report import write_run
     from slung.params import ParamsError
     from slung.scenarios.schema import load
     from slung.simulation import simulate
 
+    if is_cooperative(scenario):
+        _run_coop(scenario, Path(out), figures)
+        return
     try:
         sc = load(scenario)
         with _progress() as bar:
@@ -108,6 +112,35 @@ def run(
         return
     _print_metrics(result)
     typer.echo(f"  wrote {Path(out) / 'result.nc'}" + (" and figures" if figures else ""))
+
+
+def _run_coop(scenario: str, out: Path, figures: bool) -> None:
+    """`slung run` of a cooperative scenario: DIR/result.nc, DIR/metrics.json, a figure."""
+    import json
+
+    from slung.coop import load_coop, simulate_coop
+    from slung.params import ParamsError
+
+    try:
+        sc = load_coop(scenario)
+        result = simulate_coop(sc)
+    except ParamsError as exc:
+        _fail(str(exc))
+        return
+    try:
+        result.save(out / "result.nc")
+        (out / "metrics.json").write_text(json.dumps(result.metrics(), indent=2))
+        if figures:
+            from slung.interface.coop_plots import save_coop_figures
+
+            save_coop_figures(result, out)
+    except OSError as exc:
+        _fail(f"cannot write into {out}: {exc}")
+        return
+    typer.echo(f"{sc.name}: {result.status.name}")
+    for key, value in result.metrics().items():
+        typer.echo(f"  {key:>22}: {value if not isinstance(value, float) else f'{value:.4g}'}")
+    typer.echo(f"  wrote {out / 'result.nc'}" + (" and figures" if figures else ""))
 
 
 @app.command()
@@ -375,6 +408,10 @@ def scenarios() -> None:
     width = max(len(name) for name, _ in listing)
     for name, desc in listing:
         typer.echo(f"{name:<{width}}  {desc}")
+    from slung.coop import bundled_coop, load_coop
+
+    for name in bundled_coop():
+        typer.echo(f"{name:<{width}}  {load_coop(name).description} (cooperative)")
     typer.echo("bundled sweeps (slung sweep NAME): " + ", ".join(bundled_sweeps()))
 
 

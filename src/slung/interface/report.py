@@ -15,6 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from slung.interface.cable_report import CABLE_SCENARIOS, cable_section
+from slung.interface.coop_report import coop_section
 from slung.interface.nn_report import nn_section
 from slung.interface.plots import (
     ANALYSIS_FIGURES,
@@ -203,6 +204,7 @@ def results_markdown(
     nn: str | None = None,
     real: str | None = None,
     cable: str | None = None,
+    coop: str | None = None,
 ) -> str:
     """docs/results.md: the summary tables of ``slung reproduce``, one row per scenario."""
     head = "| scenario | " + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |\n"
@@ -235,6 +237,7 @@ def results_markdown(
         + (f"\n## The NN-FLC: what the network learns\n\n{nn}" if nn else "")
         + (f"\n## Real rotors and sensors\n\n{real}" if real else "")
         + (f"\n## Slack cables\n\n{cable}" if cable else "")
+        + (f"\n## Cooperative transport\n\n{coop}" if coop else "")
     )  # fmt: skip
 
 
@@ -368,13 +371,14 @@ def _write_all(
     slack = [n for n in CABLE_SCENARIOS if n in others and n not in disturbed and n not in compared]
     slack_sections = [section(n) for n in slack]
     cable_md, cable_html = cable_section(results)
+    coop_md, coop_html, coop_metrics = coop_section(lambda d, n: stage("cooperative transport", d, n))
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
-    _write(out / "metrics.json", json.dumps({"units": units, "scenarios": summary}, indent=2))
+    _write(out / "metrics.json", json.dumps({"units": units, "scenarios": summary, "cooperative": coop_metrics}, indent=2))
     _write(
         out / "results.md",
-        results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md),
+        results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md),
     )
 
     def table(rows: list[str]) -> str:
@@ -433,6 +437,7 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 <section id="slack"><h2>Slack cables: pick up, set down, drop, dive (beyond the thesis)</h2>{cable_html}
 </section>
 {"".join(slack_sections)}
+<section id="coop"><h2>Cooperative transport (beyond the thesis)</h2>{coop_html}</section>
 <section id="real"><h2>Real rotors and sensors (beyond the thesis)</h2>{real_html}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in real_figures)}
 </section>

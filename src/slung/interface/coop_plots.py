@@ -1,0 +1,47 @@
+"""Figures of a cooperative run: the payload's and the vehicles' tracks (top view), the payload's
+tracking error and every cable's tension."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["save_coop_figures"]
+
+
+def save_coop_figures(result, out: Path) -> list[Path]:
+    """Write coop_tracks.png and coop_tensions.png into ``out``; their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ds = result.data
+    out.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot(ds.x_ref, ds.y_ref, "k--", lw=1, label="payload reference")
+    ax.plot(ds.xP, ds.yP, "k", lw=2, label="payload")
+    for i in ds.vehicle.values:
+        ax.plot(ds.x.sel(vehicle=i), ds.y.sel(vehicle=i), lw=1, label=f"vehicle {i}")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7)
+    ax.set_title(f"{result.scenario.name}: {result.scenario.controller.kind}")
+    tracks = out / "coop_tracks.png"
+    fig.savefig(tracks, dpi=90)
+    plt.close(fig)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    err = np.sqrt((ds.xP - ds.x_ref) ** 2 + (ds.yP - ds.y_ref) ** 2 + (ds.zP - ds.z_ref) ** 2)
+    a1.plot(ds.time, err)
+    a1.set_ylabel("payload error [m]")
+    for k in ds.cable.values:
+        a2.plot(ds.time, ds.tension.sel(cable=k), label=f"cable {k}")
+    a2.set_ylabel("tension [N]")
+    a2.set_xlabel("time [s]")
+    a2.legend(fontsize=7)
+    tensions = out / "coop_tensions.png"
+    fig.savefig(tensions, dpi=90)
+    plt.close(fig)
+    return [tracks, tensions]
