@@ -51,7 +51,6 @@ from slung.plant.cooperative import (
     PP_G,
     PP_J,
     PP_M,
-    S_Q,
     S_W,
     attachment_kinematics,
     cholesky_solve,
@@ -59,7 +58,17 @@ from slung.plant.cooperative import (
 )
 from slung.trajectory.segments import REF_AX, REF_PSI, REF_VX, REF_X
 
-__all__ = ["COOP_GAINS", "COOP_STATE", "NCC", "NCS", "NRD", "NW", "coop_gains_array", "cooperative_step", "distribute"]
+__all__ = [
+    "COOP_GAINS",
+    "COOP_STATE",
+    "NCC",
+    "NCS",
+    "NRD",
+    "NW",
+    "coop_gains_array",
+    "cooperative_step",
+    "distribute",
+]
 
 COOP_GAINS = Layout("cooperative controller", [
     ("kp", 1, "1/s^2"), ("kd", 1, "1/s"), ("ki", 1, "1/s^3"), ("imax", 1, "m s"), ("kR", 1, "1/s^2"),
@@ -68,8 +77,8 @@ COOP_GAINS = Layout("cooperative controller", [
     ("delay", 1, "s"),
 ])  # fmt: skip
 """The cooperative controller's parameters (``CoopGains``, derived)."""
-K_P, K_D, K_I, K_IMAX, K_R, K_W, K_ATT, K_PV, K_DV, K_WI, K_ZI, K_TILT, K_FLOOR, K_TS, K_REGROUP, K_DELAY = COOP_GAINS.at(
-    *COOP_GAINS.field_names
+K_P, K_D, K_I, K_IMAX, K_R, K_W, K_ATT, K_PV, K_DV, K_WI, K_ZI, K_TILT, K_FLOOR, K_TS, K_REGROUP, K_DELAY = (
+    COOP_GAINS.at(*COOP_GAINS.field_names)
 )
 NCC = COOP_GAINS.size
 
@@ -241,15 +250,17 @@ def cooperative_step(
     M = w[99:102]
     F[0] = m_P * (ref[REF_AX] + cc[K_P] * ex + cc[K_D] * evx + cc[K_I] * cs[CS_INT]) + kd * sp * vx
     F[1] = m_P * (ref[REF_AX + 1] + cc[K_P] * ey + cc[K_D] * evy + cc[K_I] * cs[CS_INT + 1]) + kd * sp * vy
-    F[2] = m_P * (ref[REF_AX + 2] + cc[K_P] * ez + cc[K_D] * evz + cc[K_I] * cs[CS_INT + 2] + g) + kd * sp * vz
+    F[2] = (
+        m_P * (ref[REF_AX + 2] + cc[K_P] * ez + cc[K_D] * evz + cc[K_I] * cs[CS_INT + 2] + g) + kd * sp * vz
+    )
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = payload_rotation(Z, ip)
     M[0] = M[1] = M[2] = 0.0
     if attitude:
         cp, sp_ = math.cos(ref[REF_PSI]), math.sin(ref[REF_PSI])
         # R_r^T R - R^T R_r with R_r = Rz(psi); its vee / 2
-        a11, a12, a13 = cp * r11 + sp_ * r21, cp * r12 + sp_ * r22, cp * r13 + sp_ * r23
-        a21, a22, a23 = -sp_ * r11 + cp * r21, -sp_ * r12 + cp * r22, -sp_ * r13 + cp * r23
-        a31, a32, a33 = r31, r32, r33
+        a12, a13 = cp * r12 + sp_ * r22, cp * r13 + sp_ * r23
+        a21, a23 = -sp_ * r11 + cp * r21, -sp_ * r13 + cp * r23
+        a31, a32 = r31, r32
         eR0 = 0.5 * (a32 - a23)
         eR1 = 0.5 * (a13 - a31)
         eR2 = 0.5 * (a21 - a12)

@@ -61,8 +61,8 @@ COOP_COUNTERS = Layout("cooperative counters", [
 with a command not delivered, the least clearance between rotor discs [m], steps with an attached
 cable slack, whether the failed vehicle let go, whether it came to rest on the ground, when the
 run ended, the payload's sink rate at its touchdown."""
-E_STATUS, E_K, E_NLOG, E_SNAPS, E_JMAX, E_SAT, E_GAP, E_SLACK, E_REL, E_FLAND, E_TEND, E_TVZ = COOP_COUNTERS.at(
-    *COOP_COUNTERS.field_names
+E_STATUS, E_K, E_NLOG, E_SNAPS, E_JMAX, E_SAT, E_GAP, E_SLACK, E_REL, E_FLAND, E_TEND, E_TVZ = (
+    COOP_COUNTERS.at(*COOP_COUNTERS.field_names)
 )
 NES = COOP_COUNTERS.size
 
@@ -99,7 +99,7 @@ def _lowest(Z: np.ndarray, ip: int, lim: np.ndarray) -> tuple[float, float]:
     corner, or the point)."""
     if lim[L_RIGID] == 0.0:
         return Z[ip + 2], Z[ip + 5]
-    r11, r12, r13, r21, r22, r23, r31, r32, r33 = payload_rotation(Z, ip)
+    r31, r32, r33 = payload_rotation(Z, ip)[6:]
     best, vz = math.inf, 0.0
     wx, wy, wz = Z[ip + S_W], Z[ip + S_W + 1], Z[ip + S_W + 2]
     for c in range(8):

@@ -65,7 +65,7 @@ def coop_metrics(sc: CoopScenario, ds: xr.Dataset, counters: dict, status: SimSt
     rr = np.stack([ds.x_ref.values, ds.y_ref.values, ds.z_ref.values], -1)
     err = np.linalg.norm(rP - rr, axis=1)
     dt = sc.dt
-    out: dict[str, float | int | None | str] = {"status": status.name}
+    out: dict[str, float | int | str | None] = {"status": status.name}
     out["payload_rms_error"] = float(np.sqrt(np.mean(err**2)))
     out["payload_max_error"] = float(err.max())
     out["payload_attitude_rms"] = None

@@ -15,6 +15,7 @@ from slung.control.fault_tolerant import FaultTolerantController
 from slung.control.flc import NCP_FLC, NS_FLC, S_IX, S_IY, FLCController
 from slung.coop.control import NCS, NRD, coop_gains_array
 from slung.coop.loop import (
+    E_FLAND,
     E_GAP,
     E_JMAX,
     E_NLOG,
@@ -24,7 +25,6 @@ from slung.coop.loop import (
     E_STATUS,
     E_TEND,
     E_TVZ,
-    E_FLAND,
     L_ATT,
     L_BOUND,
     L_E,
@@ -138,7 +138,9 @@ def _static_forces(
     T, *_ = np.linalg.lstsq(A, W, rcond=1e-4)  # no weight on what the cables barely reach (yaw)
     if np.linalg.norm(A @ T - W) > 1e-6 * W[2] or np.any(T < 0.0):
         what = "without the failed vehicle" if drop >= 0 else "at the start"
-        raise ScenarioError(f"vehicles: the cables cannot hold the payload at rest {what} (a cable would push)")
+        raise ScenarioError(
+            f"vehicles: the cables cannot hold the payload at rest {what} (a cable would push)"
+        )
     mu = np.zeros((m, 3))
     for j, k in enumerate(keep):
         mu[k] = T[j] * q[k]
@@ -303,7 +305,11 @@ def _collect(sc: CoopScenario, a: dict, C0: np.ndarray) -> CoopResult:
     for j, name in enumerate(names):
         data[name] = (("time", "vehicle"), Zl[:, [i * ix.NX + j for i in range(n)]])
     for name in ("vx", "vy", "vz", "p", "q", "r"):
-        j = getattr(ix, name.upper()) if name not in ("p", "q", "r") else {"p": ix.P, "q": ix.Q, "r": ix.R}[name]
+        j = (
+            getattr(ix, name.upper())
+            if name not in ("p", "q", "r")
+            else {"p": ix.P, "q": ix.Q, "r": ix.R}[name]
+        )
         data[name] = (("time", "vehicle"), Zl[:, [i * ix.NX + j for i in range(n)]])
     data["thrust"] = (("time", "vehicle", "rotor"), a["lthr"][:nl])
     for j, name in enumerate(("xP", "yP", "zP")):

@@ -71,7 +71,9 @@ class CoopVehicle(BaseModel):
     """One vehicle: its parameters, its cable(s), where it starts."""
 
     model_config = _STRICT
-    params: Params = Field(default_factory=lambda: Params(load_attached=False), description="vehicle parameters")
+    params: Params = Field(
+        default_factory=lambda: Params(load_attached=False), description="vehicle parameters"
+    )
     cables: list[CoopCable] = Field(
         default_factory=lambda: [CoopCable()], min_length=1, max_length=4, description="cables from its hook"
     )
@@ -134,7 +136,9 @@ class CoopGains(BaseModel):
     tilt_max: float = Field(0.6, gt=0, lt=1.4, description="largest tilt asked of a vehicle [rad]")
     detection_delay: float = Field(0.1, ge=0, description="a rotor loss is detected this long after [s]")
     regroup_delay: float = Field(
-        5.0, ge=0, description="the others regroup this long after a detected loss (the failed one leaves) [s]"
+        5.0,
+        ge=0,
+        description="the others regroup this long after a detected loss (the failed one leaves) [s]",
     )
     regroup_time: float = Field(6.0, gt=0, description="the formation regroups over this [s] after a loss")
 
@@ -271,7 +275,11 @@ class CoopScenario(BaseModel):
             if len(v.cables) == 1:
                 a, L = attach[0], v.cables[0].length
                 d = np.array(
-                    [math.sin(v.spread) * math.cos(v.azimuth), math.sin(v.spread) * math.sin(v.azimuth), math.cos(v.spread)]
+                    [
+                        math.sin(v.spread) * math.cos(v.azimuth),
+                        math.sin(v.spread) * math.sin(v.azimuth),
+                        math.cos(v.spread),
+                    ]
                 )
                 out.append(a + L * d - hook)
             else:  # a symmetric sling: the hook above the attachment points' centroid

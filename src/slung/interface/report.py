@@ -375,7 +375,10 @@ def _write_all(
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
-    _write(out / "metrics.json", json.dumps({"units": units, "scenarios": summary, "cooperative": coop_metrics}, indent=2))
+    _write(
+        out / "metrics.json",
+        json.dumps({"units": units, "scenarios": summary, "cooperative": coop_metrics}, indent=2),
+    )
     _write(
         out / "results.md",
         results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md),
