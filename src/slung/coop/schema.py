@@ -212,7 +212,7 @@ class CoopScenario(BaseModel):
                 s = np.array(c.attach)
                 if self.payload.kind == "point" and np.any(s != 0.0):
                     raise ValueError(
-                        f"vehicles[{i}].cables[{j}].attach: a point payload has its cables at its centre (0, 0, 0)"
+                        f"vehicles[{i}].cables[{j}].attach: a point payload has its cables at (0, 0, 0)"
                     )
                 if np.any(np.abs(s) > half * (1.0 + 1e-9)):
                     raise ValueError(

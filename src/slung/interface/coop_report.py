@@ -42,7 +42,8 @@ def _variant(name: str, change: Callable[[dict], None]) -> CoopScenario:
 def _heavier(d: dict) -> None:
     d["payload"]["mass"] = 2.5
     d["trajectory"] = {
-        "kind": "route", "start": [0.0, 0.0, 2.0], "waypoints": [[0.0, 0.0, 5.0], [6.0, -3.0, 5.0], [6.0, 4.0, 3.5]],
+        "kind": "route", "start": [0.0, 0.0, 2.0],
+        "waypoints": [[0.0, 0.0, 5.0], [6.0, -3.0, 5.0], [6.0, 4.0, 3.5]],
         "leg_durations": [6.0, 9.0, 10.0], "dwells": [5.0, 6.0, 12.0], "t_start": 1.0,
     }  # fmt: skip
     d["duration"] = 60.0
