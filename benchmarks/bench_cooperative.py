@@ -2,7 +2,7 @@
 open-loop model for n = 1, 3, 6 vehicles in a symmetric hover (the cables' tensions solved
 together every derivative evaluation).
 
-Run:  python benchmarks/bench_cooperative.py
+Run:  python benchmarks/bench_cooperative.py   (open loop, then the bundled scenarios closed loop)
 Prints figures only (speed lives in benchmarks, not in tests).
 """
 
@@ -68,5 +68,32 @@ def main() -> None:
               f"{1e3 / best:,.0f}x real time)")  # fmt: skip
 
 
+def closed_loop() -> None:
+    """The bundled cooperative scenarios end to end (controllers, mixer, RK4, events, log): µs per
+    1 ms step, per vehicle, and the real-time factor."""
+    from slung.coop import bundled_coop, load_coop, simulate_coop
+    from slung.coop.schema import CoopScenario
+
+    print("closed loop, the bundled scenarios (cooperative controller / decentralized baseline):")
+    for name in bundled_coop():
+        sc = load_coop(name)
+        for kind in ("cooperative", "decentralized"):
+            data = sc.model_dump()
+            data["controller"]["kind"] = kind
+            s = CoopScenario.from_dict(data)
+            simulate_coop(s)  # compile, warm
+            best = math.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                r = simulate_coop(s)
+                best = min(best, time.perf_counter() - t0)
+            steps = r.counters["t_end"] / s.dt
+            us = best / steps * 1e6
+            n = len(s.vehicles)
+            print(f"  {name:22s} {kind:13s} n={n}: {us:6.3f} us/step ({us / n:5.3f} per vehicle, "
+                  f"{r.counters['t_end'] / best:,.0f}x real time, {r.status.name})")  # fmt: skip
+
+
 if __name__ == "__main__":
     main()
+    closed_loop()

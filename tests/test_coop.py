@@ -90,10 +90,13 @@ def test_the_results_have_vehicle_cable_and_rotor_dimensions():
     assert np.allclose(ds.tension.values[0], 1.0 * 9.81 / (2 * math.cos(beta)), rtol=1e-6)
 
 
-def test_a_rotor_loss_lets_the_failed_vehicle_go():
-    """coop4-rotor-failure under the decentralized baseline: at the detection the failed vehicle's
-    cable is let go (no tension from then on) and it lands on three rotors; the run completes."""
-    sc = _with("coop4-rotor-failure", **{"controller.kind": "decentralized"})
+@pytest.mark.parametrize("kind", ["cooperative", "decentralized"])
+def test_a_rotor_loss_lets_the_failed_vehicle_go_and_the_others_carry_on(kind):
+    """coop4-rotor-failure: at the detection the failed vehicle's cable is let go (no tension from
+    then on), it lands on three rotors, and the other three carry the payload to the route's end
+    (COMPLETED: never dropped, struck or collided); with 2 N of reverse thrust on its rotor 4
+    (not enough to right the tilt it held against its cable) the cooperative run is lost."""
+    sc = _with("coop4-rotor-failure", **{"controller.kind": kind})
     r = simulate_coop(sc)
     m = r.metrics()
     assert m["status"] == "COMPLETED" and m["failed_vehicle_landed"]
@@ -101,6 +104,10 @@ def test_a_rotor_loss_lets_the_failed_vehicle_go():
     after = t > 20.0 + sc.controller.gains.detection_delay + 0.05
     assert np.all(r.data.tension.values[after, 1] == 0.0)
     assert np.all(r.data.tension.values[~after & (t < 19.9), 1] > 1.0)
+    assert np.all(r.data.zP.values > 1.0)
+    if kind == "cooperative":
+        weak = _with("coop4-rotor-failure", **{"vehicles.1.params.thrust_reverse_max": 2.0})
+        assert simulate_coop(weak).status.name == "CRASHED"
 
 
 @pytest.mark.parametrize(

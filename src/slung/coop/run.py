@@ -244,7 +244,9 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
         v = sc.vehicles[fv]
         rf = v.rotor_failure
         ftc = FaultTolerantController(
-            v.params.replace(load_attached=False), sc.controller.flc_gains, sc.control_period, rf.rotor,
+            v.params.replace(load_attached=False),
+            sc.controller.flc_gains.model_copy(update={"Ki": 0.0, "Ki_z": 0.0}),  # the law has no integral
+            sc.control_period, rf.rotor,
             rf.time, g.detection_delay,
         )  # fmt: skip
         ftc_c, ftc_s = ftc.parameters(), ftc.init(v.params)
