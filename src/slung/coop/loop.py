@@ -185,35 +185,30 @@ def coop_loop(
         if k % log_every == 0:
             _log(es, t, Z, U, H, P, C, pp, mu, thrusts, ref, lt, lZ, lT, lmu, lthr, lref, deriv, T, rk)
         # one RK4 step; a slack cable reaching its length inside it is a snap, located
-        any_slack = False
-        for kk in range(m):
-            slack[kk] = 0.0
-        coop_deriv(Z, U, H, P, C, pp, False, deriv, T, rk[6 * nz + m :])
-        for kk in range(m):
-            if C[kk, C_ON] != 0.0 and T[kk] == 0.0:
-                any_slack = True
-                i = int(C[kk, C_VEH])
-                hx, hy, hz = hook_kinematics(Z[i * ix.NX : (i + 1) * ix.NX], P[i])[:3]
-                ax, ay, az = attachment_kinematics(Z, ip, C, kk)[:3]
-                if math.sqrt((ax - hx) ** 2 + (ay - hy) ** 2 + (az - hz) ** 2) < C[kk, C_L] * (1.0 - 1e-6):
-                    slack[kk] = 1.0
-        if any_slack:
-            es[E_SLACK] += 1.0
         remaining = dt
-        for _ in range(MAX_EVENTS):
+        for ev in range(MAX_EVENTS):
             for j in range(nz):
                 Z0[j] = Z[j]
-            coop_rk4(Z, U, H, P, C, pp, False, remaining, 1, T, rk)
+            coop_rk4(Z, U, H, P, C, pp, False, remaining, 1, T, rk)  # T: the tensions at Z0
+            if ev == 0:  # the cables slack at the step's start (rare: only those carrying nothing)
+                any_slack = False
+                for kk in range(m):
+                    slack[kk] = 0.0
+                    if C[kk, C_ON] != 0.0 and T[kk] == 0.0:
+                        any_slack = True
+                        if _excess_one(Z0, P, C, kk) < -1e-6 * C[kk, C_L]:
+                            slack[kk] = 1.0
+                if any_slack:
+                    es[E_SLACK] += 1.0
             if _excess(Z, P, C, slack) <= 0.0:
                 break
             lo, hi, f_lo, f_hi = 0.0, 1.0, _excess(Z0, P, C, slack), _excess(Z, P, C, slack)
             side = 0
-            tau = 1.0
             for _it in range(60):  # Illinois on the step fraction
                 tau = hi - f_hi * (hi - lo) / (f_hi - f_lo)
                 for j in range(nz):
                     Z[j] = Z0[j]
-                coop_rk4(Z, U, H, P, C, pp, False, tau * remaining, 1, T, rk)
+                coop_rk4(Z, U, H, P, C, pp, False, tau * remaining, 1, J, rk)
                 f = _excess(Z, P, C, slack)
                 if f > 0.0:
                     hi, f_hi = tau, f
@@ -229,7 +224,7 @@ def coop_loop(
                     break
             for j in range(nz):  # the state at the snap (the cable just at its length)
                 Z[j] = Z0[j]
-            coop_rk4(Z, U, H, P, C, pp, False, hi * remaining, 1, T, rk)
+            coop_rk4(Z, U, H, P, C, pp, False, hi * remaining, 1, J, rk)
             for kk in range(m):
                 snapping[kk] = 0.0
                 if slack[kk] != 0.0 and _excess_one(Z, P, C, kk) > -1e-9:

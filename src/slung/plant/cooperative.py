@@ -45,8 +45,7 @@ from numba import njit
 
 from slung.layout import Layout
 from slung.plant import layout as ix
-from slung.plant.cable import cable_to, hook_acceleration_along, pull_at_hook
-from slung.plant.coupled import deriv_h
+from slung.plant.coupled import deriv_h, rotation_entries
 
 __all__ = [
     "CABLE",
@@ -137,12 +136,13 @@ def attachment_kinematics(Z: np.ndarray, ip: int, C: np.ndarray, k: int) -> tupl
     )  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _geometry(
     Z: np.ndarray, out: np.ndarray, P: np.ndarray, C: np.ndarray, pp: np.ndarray, geo: np.ndarray
 ) -> None:
-    """Per cable into geo (rows of _G): n (3), c (3), g (3), the right-hand side b, |d|, taut,
-    the separating speed n . d_dot; the vehicles' own derivatives must be in ``out``."""
+    """Per cable into geo (rows of _G): n (3), c (3), g (3), the right-hand side b, taut, |d|,
+    the separating speed n . d_dot; the vehicles' own derivatives must be in ``out``. Indexed
+    in place (no views: this runs at every derivative evaluation)."""
     n = P.shape[0]
     ip = n * ix.NX
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = payload_rotation(Z, ip)
@@ -158,63 +158,82 @@ def _geometry(
     d0y = ((Jz - Jx) * wz * wx - kw * wy) / Jy
     d0z = ((Jx - Jy) * wx * wy - kw * wz) / Jz
     for k in range(C.shape[0]):
-        gk = geo[_G * k : _G * (k + 1)]
+        b = _G * k
         if C[k, C_ON] == 0.0:
-            gk[10] = 0.0
+            geo[b + 10] = 0.0
             continue
         i = int(C[k, C_VEH])
-        zi = Z[i * ix.NX : (i + 1) * ix.NX]
-        p = P[i]
-        ax, ay, az, avx, avy, avz = attachment_kinematics(Z, ip, C, k)
-        dist, n0, n1, n2, ddx, ddy, ddz, nb0, nb1, nb2, c0, c1, c2 = cable_to(
-            zi, p, ax, ay, az, avx, avy, avz
+        o = i * ix.NX
+        # the vehicle's hook: h = xi + R R_H, h_dot = v + R (w x R_H)
+        q11, q12, q13, q21, q22, q23, q31, q32, q33 = rotation_entries(
+            Z[o + ix.PHI], Z[o + ix.THETA], Z[o + ix.PSI]
         )
-        nh = hook_acceleration_along(
-            zi, out[i * ix.NX : (i + 1) * ix.NX], p, n0, n1, n2, nb0, nb1, nb2, c0, c1, c2
-        )
+        hx, hy, hz = P[i, ix.P_HX], P[i, ix.P_HY], P[i, ix.P_HZ]
+        wp, wq, wr = Z[o + ix.P], Z[o + ix.Q], Z[o + ix.R]
+        e0, e1, e2 = wq * hz - wr * hy, wr * hx - wp * hz, wp * hy - wq * hx
         sx, sy, sz = C[k, C_ATT], C[k, C_ATT + 1], C[k, C_ATT + 2]
+        ex, ey, ez = wy * sz - wz * sy, wz * sx - wx * sz, wx * sy - wy * sx  # W x s (body)
+        dx = Z[ip] + r11 * sx + r12 * sy + r13 * sz - (Z[o] + q11 * hx + q12 * hy + q13 * hz)
+        dy = Z[ip + 1] + r21 * sx + r22 * sy + r23 * sz - (Z[o + 1] + q21 * hx + q22 * hy + q23 * hz)
+        dz = Z[ip + 2] + r31 * sx + r32 * sy + r33 * sz - (Z[o + 2] + q31 * hx + q32 * hy + q33 * hz)
+        ddx = Z[ip + 3] + r11 * ex + r12 * ey + r13 * ez - (Z[o + ix.VX] + q11 * e0 + q12 * e1 + q13 * e2)
+        ddy = Z[ip + 4] + r21 * ex + r22 * ey + r23 * ez - (Z[o + ix.VY] + q21 * e0 + q22 * e1 + q23 * e2)
+        ddz = Z[ip + 5] + r31 * ex + r32 * ey + r33 * ez - (Z[o + ix.VZ] + q31 * e0 + q32 * e1 + q33 * e2)
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        inv = 1.0 / dist
+        n0, n1, n2 = dx * inv, dy * inv, dz * inv
+        nb0 = q11 * n0 + q21 * n1 + q31 * n2  # R^T n
+        nb1 = q12 * n0 + q22 * n1 + q32 * n2
+        nb2 = q13 * n0 + q23 * n1 + q33 * n2
+        c0, c1, c2 = hy * nb2 - hz * nb1, hz * nb0 - hx * nb2, hx * nb1 - hy * nb0
+        # n . h_dd0 = n . v_dot + c . w_dot + n_B . (w x (w x R_H))
+        f0, f1, f2 = wq * e2 - wr * e1, wr * e0 - wp * e2, wp * e1 - wq * e0
+        nh = n0 * out[o + ix.VX] + n1 * out[o + ix.VY] + n2 * out[o + ix.VZ]
+        nh += c0 * out[o + ix.P] + c1 * out[o + ix.Q] + c2 * out[o + ix.R] + nb0 * f0 + nb1 * f1 + nb2 * f2
         # the attachment point's acceleration without the cables: a0 + R_P (W_dot0 x s + W x (W x s))
-        ex, ey, ez = wy * sz - wz * sy, wz * sx - wx * sz, wx * sy - wy * sx
         fx = d0y * sz - d0z * sy + wy * ez - wz * ey
         fy = d0z * sx - d0x * sz + wz * ex - wx * ez
         fz = d0x * sy - d0y * sx + wx * ey - wy * ex
         pn0 = r11 * n0 + r21 * n1 + r31 * n2  # R_P^T n
         pn1 = r12 * n0 + r22 * n1 + r32 * n2
         pn2 = r13 * n0 + r23 * n1 + r33 * n2
-        gk[0], gk[1], gk[2], gk[3], gk[4], gk[5] = n0, n1, n2, c0, c1, c2
-        gk[6], gk[7], gk[8] = sy * pn2 - sz * pn1, sz * pn0 - sx * pn2, sx * pn1 - sy * pn0
-        gk[9] = n0 * a0x + n1 * a0y + n2 * a0z + pn0 * fx + pn1 * fy + pn2 * fz - nh
-        gk[9] += (ddx * ddx + ddy * ddy + ddz * ddz) / dist
-        gk[10] = 1.0 if dist >= C[k, C_L] * (1.0 - TAUT_TOL) else 0.0
-        gk[11] = dist
-        gk[12] = n0 * ddx + n1 * ddy + n2 * ddz
+        geo[b], geo[b + 1], geo[b + 2], geo[b + 3], geo[b + 4], geo[b + 5] = n0, n1, n2, c0, c1, c2
+        geo[b + 6], geo[b + 7], geo[b + 8] = sy * pn2 - sz * pn1, sz * pn0 - sx * pn2, sx * pn1 - sy * pn0
+        rhs = n0 * a0x + n1 * a0y + n2 * a0z + pn0 * fx + pn1 * fy + pn2 * fz - nh
+        geo[b + 9] = rhs + (ddx * ddx + ddy * ddy + ddz * ddz) * inv
+        geo[b + 10] = 1.0 if dist >= C[k, C_L] * (1.0 - TAUT_TOL) else 0.0
+        geo[b + 11] = dist
+        geo[b + 12] = n0 * ddx + n1 * ddy + n2 * ddz
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _assemble(P: np.ndarray, C: np.ndarray, pp: np.ndarray, geo: np.ndarray, A: np.ndarray) -> None:
     """The matrix A (m x m, row-major) of the cables in geo (module docstring); a cable not
     active (geo[10] == 0) gets a unit row and column."""
     m = C.shape[0]
-    m_P = pp[PP_M]
-    Jx, Jy, Jz = pp[PP_J], pp[PP_J + 1], pp[PP_J + 2]
+    im, ix_, iy, iz = 1.0 / pp[PP_M], 1.0 / pp[PP_J], 1.0 / pp[PP_J + 1], 1.0 / pp[PP_J + 2]
     for k in range(m):
-        gk = geo[_G * k : _G * (k + 1)]
+        bk = _G * k
         for j in range(k, m):
-            gj = geo[_G * j : _G * (j + 1)]
-            if gk[10] != 0.0 and gj[10] != 0.0:
-                dot = gk[0] * gj[0] + gk[1] * gj[1] + gk[2] * gj[2]
-                a = dot / m_P + gk[6] * gj[6] / Jx + gk[7] * gj[7] / Jy + gk[8] * gj[8] / Jz
+            bj = _G * j
+            if geo[bk + 10] != 0.0 and geo[bj + 10] != 0.0:
+                dot = geo[bk] * geo[bj] + geo[bk + 1] * geo[bj + 1] + geo[bk + 2] * geo[bj + 2]
+                a = dot * im + geo[bk + 6] * geo[bj + 6] * ix_ + geo[bk + 7] * geo[bj + 7] * iy
+                a += geo[bk + 8] * geo[bj + 8] * iz
                 if C[k, C_VEH] == C[j, C_VEH]:
-                    p = P[int(C[k, C_VEH])]
-                    a += dot / p[ix.P_M] + gk[3] * gj[3] / p[ix.P_IXX] + gk[4] * gj[4] / p[ix.P_IYY]
-                    a += gk[5] * gj[5] / p[ix.P_IZZ]
+                    i = int(C[k, C_VEH])
+                    a += dot / P[i, ix.P_M] + geo[bk + 3] * geo[bj + 3] / P[i, ix.P_IXX]
+                    a += (
+                        geo[bk + 4] * geo[bj + 4] / P[i, ix.P_IYY]
+                        + geo[bk + 5] * geo[bj + 5] / P[i, ix.P_IZZ]
+                    )
             else:
                 a = 1.0 if k == j else 0.0
             A[k * m + j] = a
             A[j * m + k] = a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _active_solve(
     P: np.ndarray, C: np.ndarray, pp: np.ndarray, geo: np.ndarray, rhs_at: int, one_sided: bool,
     A: np.ndarray, rhs: np.ndarray, T: np.ndarray,
@@ -236,13 +255,13 @@ def _active_solve(
         geo[_G * worst + 10] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _apply(
     Z: np.ndarray, P: np.ndarray, C: np.ndarray, pp: np.ndarray, geo: np.ndarray, T: np.ndarray,
     out: np.ndarray, ip: int,
 ) -> None:  # fmt: skip
     """Add the cables' forces T to the derivative ``out`` (or impulses T to the velocities in
-    ``out``): +T n at each hook, -T n at each attachment point."""
+    ``out``): +T n at each hook (``plant.cable.pull_at_hook``), -T n at each attachment point."""
     m_P = pp[PP_M]
     Jx, Jy, Jz = pp[PP_J], pp[PP_J + 1], pp[PP_J + 2]
     iv = ip + S_V
@@ -251,15 +270,22 @@ def _apply(
         Tk = T[k]
         if Tk == 0.0:
             continue
-        gk = geo[_G * k : _G * (k + 1)]
+        b = _G * k
         i = int(C[k, C_VEH])
-        pull_at_hook(out[i * ix.NX : (i + 1) * ix.NX], P[i], Tk, gk[0], gk[1], gk[2], gk[3], gk[4], gk[5])
-        out[iv] -= Tk * gk[0] / m_P
-        out[iv + 1] -= Tk * gk[1] / m_P
-        out[iv + 2] -= Tk * gk[2] / m_P
-        out[iw] -= Tk * gk[6] / Jx
-        out[iw + 1] -= Tk * gk[7] / Jy
-        out[iw + 2] -= Tk * gk[8] / Jz
+        o = i * ix.NX
+        m = P[i, ix.P_M]
+        out[o + ix.VX] += Tk * geo[b] / m
+        out[o + ix.VY] += Tk * geo[b + 1] / m
+        out[o + ix.VZ] += Tk * geo[b + 2] / m
+        out[o + ix.P] += Tk * geo[b + 3] / P[i, ix.P_IXX]
+        out[o + ix.Q] += Tk * geo[b + 4] / P[i, ix.P_IYY]
+        out[o + ix.R] += Tk * geo[b + 5] / P[i, ix.P_IZZ]
+        out[iv] -= Tk * geo[b] / m_P
+        out[iv + 1] -= Tk * geo[b + 1] / m_P
+        out[iv + 2] -= Tk * geo[b + 2] / m_P
+        out[iw] -= Tk * geo[b + 6] / Jx
+        out[iw + 1] -= Tk * geo[b + 7] / Jy
+        out[iw + 2] -= Tk * geo[b + 8] / Jz
 
 
 @njit(cache=True, error_model="numpy")
