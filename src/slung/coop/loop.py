@@ -128,7 +128,6 @@ def coop_loop(
     n = P.shape[0]
     m = C.shape[0]
     nz = Z.shape[0]
-    ip = n * ix.NX
     ref = np.zeros(NREF)
     refv = np.zeros(NREF)
     aux = np.zeros(8)
