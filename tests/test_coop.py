@@ -145,3 +145,61 @@ def test_the_cli_flies_a_cooperative_scenario_and_refuses_bad_input(tmp_path):
         "coop4-rotor-failure",
         "sling2-beam",
     }
+
+
+def test_a_sweep_varies_per_vehicle_and_payload_fields(tmp_path):
+    """A sweep over a cooperative base: a vehicle's mass (a list index in the key) and the
+    payload's mass on a grid of both controllers; each run equals simulate_coop of its scenario."""
+    from slung.sweep import load_sweep, load_sweep_spec, run_sweep, scenario_of
+
+    f = tmp_path / "s.toml"
+    f.write_text(
+        'base = "coop3-point-square"\nruns = 2\nseed = 1\n[set]\nduration = 6.0\n'
+        '[vary.random]\n"vehicles.2.params.m" = { uniform = [1.6, 2.4] }\n"payload.mass" = { uniform = [1.0, 2.0] }\n'
+        '[vary.grid]\n"controller.kind" = ["cooperative", "decentralized"]\n'
+    )
+    spec = load_sweep_spec(f)
+    run_sweep(spec, tmp_path / "out", threads=1)
+    ds = load_sweep(tmp_path / "out")
+    assert ds.sizes["run"] == 4 and bool(ds.ok.all())
+    assert len(set(ds["vehicles.2.params.m"].values[:2])) == 2
+    sc = scenario_of(spec, 3)
+    assert (
+        sc.vehicles[2].params.m == ds["vehicles.2.params.m"].values[3]
+        and sc.controller.kind == "decentralized"
+    )
+    assert ds.payload_rms_error.values[3] == simulate_coop(sc).metrics()["payload_rms_error"]
+    bad = tmp_path / "b.toml"
+    bad.write_text('base = "coop3-point-square"\n[set]\n"vehicles.5.params.m" = 2.0\n')
+    with pytest.raises(ScenarioError, match="vehicles has entries 0..2"):
+        load_sweep_spec(bad)
+
+
+def test_animate_draws_a_cooperative_run(tmp_path):
+    """`slung animate` of a cooperative result: a GIF with every vehicle, cable and the plate."""
+    r = simulate_coop(_with("coop4-plate-route", duration=3.0))
+    r.save(tmp_path / "result.nc")
+    res = CliRunner().invoke(app, ["animate", str(tmp_path / "result.nc"), "--out", str(tmp_path / "f.gif")])
+    assert res.exit_code == 0, res.output
+    from PIL import Image
+
+    im = Image.open(tmp_path / "f.gif")
+    assert im.n_frames == 31
+    frame = np.asarray(im.convert("RGB"))
+    blue = (frame[..., 2] > 150) & (frame[..., 0] < 80) & (frame[..., 1] < 80)
+    red = (frame[..., 0] > 150) & (frame[..., 1] < 80) & (frame[..., 2] < 80)
+    assert blue.sum() > 40 and red.sum() > 10  # the vehicles' arms and the plate are drawn
+
+
+def test_a_shaper_on_the_payloads_reference_cuts_the_swing():
+    """ZVD on the payload's reference (tuned on the formation's pendulum): the payload's peak swing
+    on coop3-point-square falls by at least 15 % under both controllers (measured: 40 % cooperative,
+    23 % decentralized)."""
+    for kind in ("cooperative", "decentralized"):
+        base = simulate_coop(_with("coop3-point-square", **{"controller.kind": kind})).metrics()
+        shaped = _with(
+            "coop3-point-square", **{"controller.kind": kind}, antiswing={"enabled": True, "method": "zvd"}
+        )
+        m = simulate_coop(shaped).metrics()
+        assert m["status"] == "COMPLETED"
+        assert m["payload_swing_max"] <= 0.85 * base["payload_swing_max"], kind

@@ -72,6 +72,21 @@ SCRIPT = textwrap.dedent(
     data["cable"] = {"restitution": 0.0}  # slack, then a snap taut (the hybrid cable's events)
     rr = slung.simulate(Scenario.from_dict(data))
     runs["cable"] = np.stack([rr[n] for n in ("z", "phi", "zL", "xL", "tension", "cable_state")])
+    from slung.coop import CoopScenario, load_coop, simulate_coop
+
+    coop = []
+    for name, kind in (("coop4-rotor-failure", "cooperative"), ("coop4-plate-route", "decentralized"),
+                       ("sling2-beam", "cooperative")):
+        data = load_coop(name).model_dump()
+        data.update(duration=0.4, log_period=0.002)
+        data["controller"]["kind"] = kind
+        data["controller"]["gains"]["detection_delay"] = 0.05
+        if name == "coop4-rotor-failure":
+            data["vehicles"][1]["rotor_failure"]["time"] = 0.1
+        ds = simulate_coop(CoopScenario.from_dict(data)).data
+        coop.append(np.concatenate([ds.xP.values, ds.zP.values, ds.qxP.values, ds.x.values[:, 0],
+                                    ds.phi.values[:, -1], ds.tension.values[:, 0]]))
+    runs["coop"] = np.stack(coop)
     from slung.envs.vector import SlungLoadVectorEnv
 
     envs = []
@@ -84,7 +99,7 @@ SCRIPT = textwrap.dedent(
              env=runs["env"],
              status=int(r.status), flc=runs["flc"], nnflc=runs["nnflc"], ftc=runs["ftc"],
              relaxed=runs["relaxed"], wind=runs["wind"], shaper=runs["shaper"], real=runs["real"],
-             cable=runs["cable"])
+             cable=runs["cable"], coop=runs["coop"])
     """
 )
 
@@ -99,7 +114,21 @@ def _run(tmp_path, disable: bool) -> dict:
 def test_jit_and_no_jit_agree(tmp_path):
     jit, plain = _run(tmp_path, False), _run(tmp_path, True)
     assert jit["status"] == plain["status"]
-    for key in ("x", "T", "d", "flc", "nnflc", "ftc", "relaxed", "wind", "shaper", "env", "real", "cable"):
+    for key in (
+        "x",
+        "T",
+        "d",
+        "flc",
+        "nnflc",
+        "ftc",
+        "relaxed",
+        "wind",
+        "shaper",
+        "env",
+        "real",
+        "cable",
+        "coop",
+    ):
         scale = np.max(np.abs(jit[key]))
         assert np.max(np.abs(jit[key] - plain[key])) <= 1e-12 * scale, key
     assert np.ptp(jit["x"][6]) > 0.01  # the case exercised the load dynamics

@@ -22,6 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
+from slung.control.antiswing import A_SHAPER, shape_input
 from slung.control.fault_tolerant import ftc_step
 from slung.control.flc import flc_step
 from slung.coop.control import CS_TDET, cooperative_step
@@ -120,15 +121,19 @@ def coop_loop(
     cc: np.ndarray, MU: np.ndarray, cs: np.ndarray, rd: np.ndarray, flc_c: np.ndarray, flc_s: np.ndarray,
     fail_time: np.ndarray, fail_vehicle: int, ftc_c: np.ndarray, ftc_s: np.ndarray, ftc_table: np.ndarray,
     lim: np.ndarray, reach: np.ndarray, es: np.ndarray, lt: np.ndarray, lZ: np.ndarray, lT: np.ndarray,
-    lmu: np.ndarray, lthr: np.ndarray, lref: np.ndarray, w: np.ndarray,
+    lmu: np.ndarray, lthr: np.ndarray, lref: np.ndarray, w: np.ndarray, shaper: np.ndarray,
 ) -> None:  # fmt: skip
     """Run from step es[E_K] to the end or a terminal event (module docstring). Logs every
     ``log_every`` steps: time, Z, the tensions, the asked cable forces |mu_k|, the rotor thrusts,
-    the payload's reference (position, velocity)."""
+    the payload's nominal reference (position, velocity). With an input shaper (``shaper``,
+    ``control.antiswing``) the controllers fly the shaped reference."""
     n = P.shape[0]
     m = C.shape[0]
     nz = Z.shape[0]
     ref = np.zeros(NREF)
+    ref_n = np.zeros(NREF)
+    tmp = np.zeros(NREF)
+    cor = np.zeros(4)
     refv = np.zeros(NREF)
     aux = np.zeros(8)
     cmd = np.zeros((n, 4))
@@ -154,6 +159,12 @@ def coop_loop(
         evaluate_into(table, t, ref)
         for j in range(3):
             ref[REF_X + j] += offP[j]
+        for j in range(NREF):
+            ref_n[j] = ref[j]
+        if shaper[A_SHAPER] != 0.0:  # the controllers fly the shaped reference
+            shape_input(shaper, table, t, ref, tmp, cor)
+            ref[REF_X] += offP[0]
+            ref[REF_X + 1] += offP[1]
         if k % ctrl_every == 0:
             if fail_vehicle >= 0 and t >= t_detect and es[E_REL] == 0.0:
                 es[E_REL] = 1.0  # the failed vehicle lets go of its cables
@@ -182,7 +193,7 @@ def coop_loop(
         if clipped != 0:
             es[E_SAT] += 1.0
         if k % log_every == 0:
-            _log(es, t, Z, U, H, P, C, pp, mu, thrusts, ref, lt, lZ, lT, lmu, lthr, lref, deriv, T, rk)
+            _log(es, t, Z, U, H, P, C, pp, mu, thrusts, ref_n, lt, lZ, lT, lmu, lthr, lref, deriv, T, rk)
         # one RK4 step; a slack cable reaching its length inside it is a snap, located
         remaining = dt
         for ev in range(MAX_EVENTS):

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
+from slung.control.antiswing import NAP, AntiSwing
 from slung.control.fault_tolerant import FaultTolerantController
 from slung.control.flc import NCP_FLC, NS_FLC, S_IX, S_IY, FLCController
 from slung.coop.control import NCS, NRD, coop_gains_array
@@ -79,6 +80,16 @@ class CoopResult:
     @property
     def ok(self) -> bool:
         return self.status in OK_STATUSES
+
+    @property
+    def message(self) -> str:
+        """The status in words."""
+        return self.status.name
+
+    @property
+    def dataset(self) -> xr.Dataset:
+        """The run's dataset (as ``Result.dataset``)."""
+        return self.data
 
     def metrics(self) -> dict[str, float | int | None]:
         return json.loads(self.data.attrs["metrics"])
@@ -266,6 +277,10 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
     nl = n_steps // log_every + 2
     es = np.zeros(NES)
     es[E_GAP] = math.inf
+    shaper = np.zeros(NAP)
+    if sc.antiswing.enabled:
+        mode = sc.pendulum_mode()
+        shaper = AntiSwing(sc.antiswing, sc.vehicles[0].params, sc.control_period, mode).parameters()
     return {
         "Z": Z, "P": P, "C": C, "pp": pp, "pn": pn, "dt": sc.dt, "n_steps": n_steps,
         "ctrl_every": round(sc.control_period / sc.dt), "log_every": log_every, "table": table_ref.table,
@@ -274,14 +289,14 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
         "fail_time": fail_time, "fail_vehicle": fv, "ftc_c": ftc_c, "ftc_s": ftc_s, "ftc_table": ftc_table,
         "lim": lim, "reach": reach, "es": es, "lt": np.zeros(nl), "lZ": np.zeros((nl, len(Z))),
         "lT": np.zeros((nl, m)), "lmu": np.zeros((nl, m)), "lthr": np.zeros((nl, n, 4)),
-        "lref": np.zeros((nl, 6)), "w": np.zeros(scratch_size(n, m) + len(Z)),
+        "lref": np.zeros((nl, 6)), "w": np.zeros(scratch_size(n, m) + len(Z)), "shaper": shaper,
     }  # fmt: skip
 
 
 ARGS = (
     "Z", "P", "C", "pp", "pn", "dt", "n_steps", "ctrl_every", "log_every", "table", "offP", "offV", "kind",
     "cc", "MU", "cs", "rd", "flc_c", "flc_s", "fail_time", "fail_vehicle", "ftc_c", "ftc_s", "ftc_table",
-    "lim", "reach", "es", "lt", "lZ", "lT", "lmu", "lthr", "lref", "w",
+    "lim", "reach", "es", "lt", "lZ", "lT", "lmu", "lthr", "lref", "w", "shaper",
 )  # fmt: skip
 
 

@@ -20,6 +20,7 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from slung.control.antiswing import AntiSwingSpec
 from slung.control.flc import FLCGains
 from slung.params import Params, format_validation_error
 from slung.scenarios.schema import (
@@ -191,12 +192,18 @@ class CoopScenario(BaseModel):
     controller: CoopController = Field(default_factory=CoopController)
     wind: CoopWind = Field(default_factory=CoopWind)
     limits: CoopLimits = Field(default_factory=CoopLimits)
+    antiswing: AntiSwingSpec = Field(
+        default_factory=AntiSwingSpec,
+        description="an input shaper (zv, zvd, ei) of the payload's reference; its mode by default the pendulum's",
+    )
     restitution: float = Field(0.0, ge=0, le=1, description="e of a cable's snap")
     title: str = Field("", description="the report's heading")
 
     @model_validator(mode="after")
     def _check(self) -> CoopScenario:
         n = len(self.vehicles)
+        if self.antiswing.enabled and not self.antiswing.shaper:
+            raise ValueError("antiswing.method: a shaper of the payload's reference (zv, zvd, ei) here")
         if not 1 <= n <= MAX_VEHICLES:
             raise ValueError(f"vehicles: {n} given, 1 to {MAX_VEHICLES} allowed")
         m = sum(len(v.cables) for v in self.vehicles)
@@ -288,6 +295,17 @@ class CoopScenario(BaseModel):
                 L = v.cables[0].length
                 out.append(centre + np.array([0.0, 0.0, math.sqrt(max(L * L - r * r, 0.0))]) - hook)
         return out
+
+    def pendulum_mode(self) -> tuple[float, float]:
+        """(period [s], damping) of the payload's swing below a formation that moves as one
+        body: a pendulum of the cables' mean vertical drop at the start, undamped."""
+        starts = self.start_positions()
+        drops = []
+        for i, v in enumerate(self.vehicles):
+            hook = starts[i] + np.array(v.params.hook_offset)
+            drops += [hook[2] - a[2] for a in self.attachments_world(i)]
+        ell = float(np.mean(drops))
+        return 2.0 * math.pi * math.sqrt(ell / self.vehicles[0].params.g), 0.0
 
     def reference(self) -> Reference:
         """The payload's reference."""

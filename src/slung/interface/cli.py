@@ -183,6 +183,9 @@ def animate(
         except ValueError:
             _fail(f"--size: WIDTHxHEIGHT in pixels, e.g. 800x450 (got {size!r})")
             return
+    if _is_coop_file(result_file):
+        _animate_coop(result_file, out, fps, start, end, speed, pixels)
+        return
     result = _read_result(result_file)
     t0 = time.perf_counter()
     try:
@@ -193,6 +196,35 @@ def animate(
         _fail(str(exc))
         return
     typer.echo(f"wrote {out} ({result.time[-1]:.1f} s of flight in {time.perf_counter() - t0:.1f} s)")
+
+
+def _is_coop_file(path: Path) -> bool:
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.attrs.get("kind") == "cooperative"
+    except (OSError, ValueError):
+        return False
+
+
+def _animate_coop(path: Path, out: Path, fps, start, end, speed, pixels) -> None:
+    """`slung animate` of a cooperative run."""
+    import xarray as xr
+
+    from slung.interface.coop_animate import animate_coop
+
+    t0 = time.perf_counter()
+    try:
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+        with _progress() as bar:
+            animate_coop(ds, out, fps=fps, start=start, end=end, speed=speed, size=pixels,
+                         progress=lambda f: bar.update(completed=f, description=f"frames: {out.name}"))  # fmt: skip
+    except (ImportError, ValueError, OSError, KeyError) as exc:
+        _fail(str(exc))
+        return
+    typer.echo(f"wrote {out} ({float(ds.time[-1]):.1f} s of flight in {time.perf_counter() - t0:.1f} s)")
 
 
 @app.command()

@@ -45,3 +45,13 @@ def save_coop_figures(result, out: Path) -> list[Path]:
     fig.savefig(tensions, dpi=90)
     plt.close(fig)
     return [tracks, tensions]
+
+
+def box_edges(half: np.ndarray) -> np.ndarray:
+    """A polyline through all 12 edges of a box of half-sizes ``half`` [m] about its centre
+    (body axes), (16, 3)."""
+    hx, hy, hz = half
+    b = [(-hx, -hy, -hz), (hx, -hy, -hz), (hx, hy, -hz), (-hx, hy, -hz)]
+    t = [(x, y, hz) for x, y, _ in b]
+    order = [b[0], b[1], b[2], b[3], b[0], t[0], t[1], b[1], t[1], t[2], b[2], t[2], t[3], b[3], t[3], t[0]]
+    return np.array(order, dtype=float)

@@ -18,7 +18,9 @@ INTRO = (
     "forces, each vehicle tracking its cable's direction) and by the decentralized baseline (each vehicle "
     "the thesis FLC with its share of the payload, its integral started at the formation's static pull). "
     "The cooperative gains were chosen on coop3-point-square; the cases marked unseen were tuned on by "
-    "neither. Tracking RMS, max [m]: |r_P - r_ref| over the run; attitude RMS [deg]: the plate's rotation "
+    "neither. The ZVD shaper is tuned on the payload's pendulum below the formation (2 pi sqrt(l / g), l "
+    "the cables' mean drop) and delays the reference by a period, which the tracking error (against the "
+    "nominal reference) counts. Tracking RMS, max [m]: |r_P - r_ref| over the run; attitude RMS [deg]: the plate's rotation "
     "from level at the reference yaw; swing [deg]: the largest angle from the vertical of the line from "
     "the vehicles' mean hook to the payload; tension spread: the largest (T_max - T_min) over the "
     "attached cables' share m_P g / m; slack [s]: time with an attached cable slack; clearance [m]: the "
@@ -74,9 +76,14 @@ UNSEEN = {
 """Payloads, routes and cables the cooperative gains were not chosen on."""
 
 
+def _zvd(d: dict) -> None:
+    d["antiswing"] = {"enabled": True, "method": "zvd"}
+
+
 def coop_cases() -> dict[str, CoopScenario]:
-    """Every case of the section: the bundled ones, then the unseen ones."""
+    """Every case of the section: the bundled ones, one with a shaper, then the unseen ones."""
     cases = {name: load_coop(name) for name in bundled_coop()}
+    cases["coop3-point-square, ZVD shaper on the payload's reference"] = _variant("coop3-point-square", _zvd)
     for label, (name, change) in UNSEEN.items():
         cases[f"{label} (unseen)"] = _variant(name, change)
     return cases

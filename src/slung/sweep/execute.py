@@ -28,7 +28,7 @@ __all__ = [
     "warm",
 ]
 
-TRACE_VARS = ("x", "y", "z", "x_ref", "y_ref", "z_ref", "phi", "theta", "phiL", "thetaL")
+TRACE_VARS = ("x", "y", "z", "x_ref", "y_ref", "z_ref", "phi", "theta", "phiL", "thetaL", "xP", "yP", "zP")
 """The variables kept as decimated traces (float32, on the sweep's trace grid)."""
 
 ERROR = -1
@@ -59,17 +59,25 @@ def run_one(spec: SweepSpec, base: dict[str, Any], i: int, trace_t: np.ndarray) 
 
     sc = scenario_of(spec, i, base)
     try:
-        r = simulate(sc)
+        if "vehicles" in base:
+            from slung.coop import simulate_coop
+
+            r = simulate_coop(sc)
+        else:
+            r = simulate(sc)
     except Exception as exc:
         return {"status": ERROR, "message": f"{type(exc).__name__}: {exc}", "metrics": {}}
-    out: dict[str, Any] = {"status": int(r.status), "message": r.message, "metrics": r.metrics()}
+    metrics = {
+        k: (np.nan if v is None else float(v)) for k, v in r.metrics().items() if not isinstance(v, str)
+    }
+    out: dict[str, Any] = {"status": int(r.status), "message": r.message, "metrics": metrics}
     if trace_t.size:
-        t = r.time
         ds = r.dataset
+        t = ds.time.values
         out["traces"] = {
             v: np.interp(trace_t, t, ds[v].values, right=np.nan).astype(np.float32)
             for v in TRACE_VARS
-            if v in ds
+            if v in ds and ds[v].dims == ("time",)
         }
     return out
 
@@ -84,7 +92,12 @@ def warm(sc: Scenario) -> None:
 
     key = sc.controller.kind
     if key not in _WARM:
-        simulate(sc.model_copy(update={"duration": 2 * sc.dt}))
+        if hasattr(sc, "vehicles"):
+            from slung.coop import simulate_coop
+
+            simulate_coop(sc.model_copy(update={"duration": 2 * sc.dt}))
+        else:
+            simulate(sc.model_copy(update={"duration": 2 * sc.dt}))
         _WARM.add(key)
 
 

@@ -146,8 +146,13 @@ class SweepSpec(BaseModel):
         return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     def base_data(self) -> dict[str, Any]:
+        from slung.coop import is_cooperative, load_coop
+
         path = Path(self.source_dir) / self.base
-        return load(path if path.suffix == ".toml" else self.base).model_dump(mode="json")
+        where = path if path.suffix == ".toml" else self.base
+        if is_cooperative(where):  # a cooperative base: per-vehicle keys such as vehicles.1.params.m
+            return load_coop(where).model_dump(mode="json")
+        return load(where).model_dump(mode="json")
 
     def longest(self, base: dict[str, Any]) -> tuple[float, float]:
         """(the longest duration of any grid point, its step) [s], for chunk sizes and traces."""
@@ -164,26 +169,42 @@ class SweepSpec(BaseModel):
 
 
 def _put(data: dict[str, Any], key: str, value: Any) -> None:
+    """Set a dotted key; a number indexes a list (``vehicles.1.params.m``)."""
     parts = key.split(".")
-    node = data
-    for j, part in enumerate(parts[:-1]):
-        nxt = node.get(part)
-        if nxt is None:
-            nxt = node[part] = {}
-        if not isinstance(nxt, dict):
-            raise ScenarioError(f"{key}: {'.'.join(parts[: j + 1])} is not a table")
-        node = nxt
-    node[parts[-1]] = value
+    node: Any = data
+    for j, part in enumerate(parts):
+        last = j == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise ScenarioError(f"{key}: {'.'.join(parts[:j])} has entries 0..{len(node) - 1}")
+            if last:
+                node[int(part)] = value
+                return
+            node = node[int(part)]
+            continue
+        if not isinstance(node, dict):
+            raise ScenarioError(f"{key}: {'.'.join(parts[:j])} is not a table")
+        if last:
+            node[part] = value
+            return
+        if node.get(part) is None:
+            node[part] = {}
+        node = node[part]
 
 
 def scenario_of(spec: SweepSpec, i: int, base: dict[str, Any] | None = None) -> Scenario:
-    """The scenario of run ``i`` (validated; ``base`` the base scenario's dump, to reuse)."""
+    """The scenario of run ``i`` (validated; ``base`` the base scenario's dump, to reuse); a
+    ``CoopScenario`` when the base is a cooperative one."""
     data = copy.deepcopy(base if base is not None else spec.base_data())
     values = {**spec.set, **spec.overrides(i)}
     for key, value in values.items():
         _put(data, key, value)
     data["name"] = f"{spec.name}-{i}"
     try:
+        if "vehicles" in data:
+            from slung.coop import CoopScenario
+
+            return CoopScenario.model_validate(data)  # type: ignore[return-value]
         return Scenario.model_validate(data)
     except ValidationError as exc:
         shown = ", ".join(f"{k} = {v!r}" for k, v in values.items())
@@ -255,6 +276,8 @@ def validate_runs(spec: SweepSpec) -> None:
         raise ScenarioError(f"base = {spec.base!r}: {exc}") from None
     for i in range(spec.n_runs):
         sc = scenario_of(spec, i, base)
+        if "vehicles" in base:  # a cooperative run: its model checks the start
+            continue
         try:
             check_initial(initial_state(sc), sc)
         except ScenarioError as exc:
