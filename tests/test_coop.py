@@ -155,7 +155,8 @@ def test_a_sweep_varies_per_vehicle_and_payload_fields(tmp_path):
     f = tmp_path / "s.toml"
     f.write_text(
         'base = "coop3-point-square"\nruns = 2\nseed = 1\n[set]\nduration = 6.0\n'
-        '[vary.random]\n"vehicles.2.params.m" = { uniform = [1.6, 2.4] }\n"payload.mass" = { uniform = [1.0, 2.0] }\n'
+        '[vary.random]\n"vehicles.2.params.m" = { uniform = [1.6, 2.4] }\n'
+        '"payload.mass" = { uniform = [1.0, 2.0] }\n'
         '[vary.grid]\n"controller.kind" = ["cooperative", "decentralized"]\n'
     )
     spec = load_sweep_spec(f)
@@ -171,7 +172,7 @@ def test_a_sweep_varies_per_vehicle_and_payload_fields(tmp_path):
     assert ds.payload_rms_error.values[3] == simulate_coop(sc).metrics()["payload_rms_error"]
     bad = tmp_path / "b.toml"
     bad.write_text('base = "coop3-point-square"\n[set]\n"vehicles.5.params.m" = 2.0\n')
-    with pytest.raises(ScenarioError, match="vehicles has entries 0..2"):
+    with pytest.raises(ScenarioError, match=r"vehicles has entries 0\.\.2"):
         load_sweep_spec(bad)
 
 

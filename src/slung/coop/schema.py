@@ -194,7 +194,7 @@ class CoopScenario(BaseModel):
     limits: CoopLimits = Field(default_factory=CoopLimits)
     antiswing: AntiSwingSpec = Field(
         default_factory=AntiSwingSpec,
-        description="an input shaper (zv, zvd, ei) of the payload's reference; its mode by default the pendulum's",
+        description="an input shaper (zv, zvd, ei) of the payload's reference (mode: the pendulum's)",
     )
     restitution: float = Field(0.0, ge=0, le=1, description="e of a cable's snap")
     title: str = Field("", description="the report's heading")

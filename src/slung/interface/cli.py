@@ -219,8 +219,10 @@ def _animate_coop(path: Path, out: Path, fps, start, end, speed, pixels) -> None
         with xr.open_dataset(path) as ds:
             ds = ds.load()
         with _progress() as bar:
-            animate_coop(ds, out, fps=fps, start=start, end=end, speed=speed, size=pixels,
-                         progress=lambda f: bar.update(completed=f, description=f"frames: {out.name}"))  # fmt: skip
+            animate_coop(
+                ds, out, fps=fps, start=start, end=end, speed=speed, size=pixels,
+                progress=lambda f: bar.update(completed=f, description=f"frames: {out.name}"),
+            )  # fmt: skip
     except (ImportError, ValueError, OSError, KeyError) as exc:
         _fail(str(exc))
         return
