@@ -73,6 +73,10 @@ def _check_toml(code: str, folder: Path) -> None:
         path = folder / "block-sweep.toml"
         path.write_text(code)
         load_sweep_spec(path)
+    elif "vehicles" in data:  # a cooperative scenario
+        from slung.coop import CoopScenario
+
+        CoopScenario.from_dict(data, source="doc block")
     elif "duration" in data:  # a whole scenario
         Scenario.from_dict(data, source="doc block")
     else:  # one or more tables of a scenario, e.g. [antiswing]
