@@ -204,3 +204,12 @@ def test_a_shaper_on_the_payloads_reference_cuts_the_swing():
         m = simulate_coop(shaped).metrics()
         assert m["status"] == "COMPLETED"
         assert m["payload_swing_max"] <= 0.85 * base["payload_swing_max"], kind
+
+
+@pytest.mark.parametrize("name", sorted(bundled_coop()))
+def test_show_prints_a_cooperative_scenario_that_reads_back_the_same(name, tmp_path):
+    res = CliRunner().invoke(app, ["show", name, "--out", str(tmp_path / "s.toml")])
+    assert res.exit_code == 0, res.output
+    assert load_coop(tmp_path / "s.toml").model_dump(exclude={"name"}) == load_coop(name).model_dump(
+        exclude={"name"}
+    )

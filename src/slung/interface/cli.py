@@ -413,12 +413,13 @@ def show(
 ) -> None:
     """Print a scenario as a commented TOML file with every field (defaults included): a template
     to copy and edit (docs/scenarios.md lists the fields)."""
+    from slung.coop import is_cooperative, load_coop
     from slung.params import ParamsError
     from slung.scenarios.schema import load
-    from slung.scenarios.template import scenario_toml
+    from slung.scenarios.template import coop_toml, scenario_toml
 
     try:
-        text = scenario_toml(load(scenario))
+        text = coop_toml(load_coop(scenario)) if is_cooperative(scenario) else scenario_toml(load(scenario))
     except ParamsError as exc:
         _fail(str(exc))
         return

@@ -22,7 +22,7 @@ from slung.scenarios.schema import (
     SquareSpec,
 )
 
-__all__ = ["REFERENCE_BEGIN", "REFERENCE_END", "reference_tables", "scenario_toml", "toml_value"]
+__all__ = ["REFERENCE_BEGIN", "REFERENCE_END", "coop_toml", "reference_tables", "scenario_toml", "toml_value"]
 
 REFERENCE_BEGIN = "<!-- fields: generated from the schema by slung.scenarios.template.reference_tables() -->"
 REFERENCE_END = "<!-- end of the generated fields -->"
@@ -117,3 +117,25 @@ def reference_tables() -> str:
     parts += ["### `[cable]`", "", *head, *_rows(CableSpec), ""]
     parts += ["### `[limits]`", "", *head, *_rows(Limits)]
     return "\n".join(parts) + "\n"
+
+
+def coop_toml(sc: Any) -> str:
+    """A cooperative scenario (``slung.coop.CoopScenario``) as a TOML file with every field,
+    defaults included; each vehicle a ``[[vehicles]]`` entry (its params, cables inline)."""
+    data = sc.model_dump(mode="json")
+    lines = [f"# cooperative scenario {sc.name}: every field (docs/cooperative.md)"]
+    for key, value in data.items():
+        if not isinstance(value, dict | list) and value is not None:
+            lines.append(f"{_key(key)} = {toml_value(value)}")
+    for key, value in data.items():
+        if isinstance(value, dict):
+            lines.append(f"\n[{key}]")
+            for k, v in value.items():
+                if v is not None:
+                    lines.append(f"{_key(k)} = {toml_value(v)}")
+    for v in data["vehicles"]:
+        lines.append("\n[[vehicles]]")
+        for k, val in v.items():
+            if val is not None:
+                lines.append(f"{_key(k)} = {toml_value(val)}")
+    return "\n".join(lines) + "\n"
