@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import html
 from collections.abc import Callable
+from pathlib import Path
 
 from slung.coop import CoopScenario, bundled_coop, load_coop, simulate_coop
+from slung.interface.coop_plots import save_coop_figures
 
 __all__ = ["UNSEEN", "coop_cases", "coop_section"]
 
@@ -104,10 +106,14 @@ def _cell(key: str, value: object) -> str:
     return f"{value:.3f}"
 
 
-def coop_section(progress: Callable[[float, int], None] | None = None) -> tuple[str, str, dict]:
-    """(markdown, html, metrics by case and controller) of the section."""
+def coop_section(
+    progress: Callable[[float, int], None] | None = None, out: Path | None = None
+) -> tuple[str, str, dict, list[Path]]:
+    """(markdown, html, metrics by case and controller, figures) of the section; with ``out``, each
+    bundled case's figures (tracks, tensions) under out/NAME-CONTROLLER/."""
     cases = coop_cases()
     rows, metrics = [], {}
+    figures: list[Path] = []
     total = 2 * len(cases)
     done = 0
     for label, sc in cases.items():
@@ -115,6 +121,8 @@ def coop_section(progress: Callable[[float, int], None] | None = None) -> tuple[
             data = sc.model_dump()
             data["controller"]["kind"] = kind
             r = simulate_coop(CoopScenario.from_dict(data, source=label))
+            if out is not None and label in bundled_coop():
+                figures += save_coop_figures(r, out / f"{label}-{kind}")
             m = r.metrics()
             metrics[f"{label} / {kind}"] = m
             rows.append([label, kind] + [_cell(k, m.get(k)) for k, _ in COLUMNS])
@@ -126,4 +134,4 @@ def coop_section(progress: Callable[[float, int], None] | None = None) -> tuple[
     md += "".join("| " + " | ".join(r) + " |\n" for r in rows)
     cells = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
     tbl = "<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + f"</tr>{cells}</table>"
-    return md, f"<p>{html.escape(INTRO)}</p>{tbl}", metrics
+    return md, f"<p>{html.escape(INTRO)}</p>{tbl}", metrics, figures

@@ -371,7 +371,12 @@ def _write_all(
     slack = [n for n in CABLE_SCENARIOS if n in others and n not in disturbed and n not in compared]
     slack_sections = [section(n) for n in slack]
     cable_md, cable_html = cable_section(results)
-    coop_md, coop_html, coop_metrics = coop_section(lambda d, n: stage("cooperative transport", d, n))
+    coop_md, coop_html, coop_metrics, coop_figs = coop_section(
+        lambda d, n: stage("cooperative transport", d, n), out / "coop"
+    )
+    coop_imgs = "".join(
+        f"<figure>{_img(p)}<figcaption>{html.escape(p.parent.name)}</figcaption></figure>" for p in coop_figs
+    )
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
@@ -440,7 +445,9 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 <section id="slack"><h2>Slack cables: pick up, set down, drop, dive (beyond the thesis)</h2>{cable_html}
 </section>
 {"".join(slack_sections)}
-<section id="coop"><h2>Cooperative transport (beyond the thesis)</h2>{coop_html}</section>
+<section id="coop"><h2>Cooperative transport (beyond the thesis)</h2>{coop_html}
+{coop_imgs}
+</section>
 <section id="real"><h2>Real rotors and sensors (beyond the thesis)</h2>{real_html}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in real_figures)}
 </section>
