@@ -28,6 +28,7 @@ LAYERS = {
     "slung.scenarios": 4,
     "slung.scenario": 4,
     "slung.simulation": 5,
+    "slung.coop": 5,
     "slung.analysis": 6,
     "slung.sweep": 6,
     "slung.interop": 6,

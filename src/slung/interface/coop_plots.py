@@ -10,8 +10,8 @@ import numpy as np
 __all__ = ["save_coop_figures"]
 
 
-def save_coop_figures(result, out: Path) -> list[Path]:
-    """Write coop_tracks.png and coop_tensions.png into ``out``; their paths."""
+def save_coop_figures(result, out: Path, tensions: bool = True) -> list[Path]:
+    """Write coop_tracks.png (and with ``tensions`` coop_tensions.png) into ``out``; their paths."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -32,6 +32,8 @@ def save_coop_figures(result, out: Path) -> list[Path]:
     tracks = out / "coop_tracks.png"
     fig.savefig(tracks, dpi=90)
     plt.close(fig)
+    if not tensions:
+        return [tracks]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     err = np.sqrt((ds.xP - ds.x_ref) ** 2 + (ds.yP - ds.y_ref) ** 2 + (ds.zP - ds.z_ref) ** 2)
     a1.plot(ds.time, err)

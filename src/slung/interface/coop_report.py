@@ -6,9 +6,11 @@ alone)."""
 from __future__ import annotations
 
 import html
+import os
 from collections.abc import Callable
 from pathlib import Path
 
+from slung._threads import thread_map
 from slung.coop import CoopScenario, bundled_coop, load_coop, simulate_coop
 from slung.interface.coop_plots import save_coop_figures
 
@@ -110,25 +112,30 @@ def coop_section(
     progress: Callable[[float, int], None] | None = None, out: Path | None = None
 ) -> tuple[str, str, dict, list[Path]]:
     """(markdown, html, metrics by case and controller, figures) of the section; with ``out``, each
-    bundled case's figures (tracks, tensions) under out/NAME-CONTROLLER/."""
+    bundled case's tracks figure under out/NAME-CONTROLLER/."""
     cases = coop_cases()
+    jobs = [(label, kind) for label in cases for kind in ("cooperative", "decentralized")]
+    done = [0]
+
+    def fly(job: tuple[str, str]):
+        label, kind = job
+        data = cases[label].model_dump()
+        data["controller"]["kind"] = kind
+        r = simulate_coop(CoopScenario.from_dict(data, source=label))  # the loop releases the GIL
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], len(jobs))
+        return r
+
+    results = thread_map(fly, jobs, min(2, os.cpu_count() or 1))
     rows, metrics = [], {}
     figures: list[Path] = []
-    total = 2 * len(cases)
-    done = 0
-    for label, sc in cases.items():
-        for kind in ("cooperative", "decentralized"):
-            data = sc.model_dump()
-            data["controller"]["kind"] = kind
-            r = simulate_coop(CoopScenario.from_dict(data, source=label))
-            if out is not None and label in bundled_coop():
-                figures += save_coop_figures(r, out / f"{label}-{kind}")
-            m = r.metrics()
-            metrics[f"{label} / {kind}"] = m
-            rows.append([label, kind] + [_cell(k, m.get(k)) for k, _ in COLUMNS])
-            done += 1
-            if progress is not None:
-                progress(done, total)
+    for (label, kind), r in zip(jobs, results, strict=True):
+        if out is not None and label in bundled_coop():
+            figures.append(save_coop_figures(r, out / f"{label}-{kind}", tensions=False)[0])
+        m = r.metrics()
+        metrics[f"{label} / {kind}"] = m
+        rows.append([label, kind] + [_cell(k, m.get(k)) for k, _ in COLUMNS])
     head = ["case", "controller"] + [h for _, h in COLUMNS]
     md = INTRO + "\n\n| " + " | ".join(head) + " |\n" + "|---" * len(head) + "|\n"
     md += "".join("| " + " | ".join(r) + " |\n" for r in rows)
