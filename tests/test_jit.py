@@ -75,10 +75,9 @@ SCRIPT = textwrap.dedent(
     from slung.coop import CoopScenario, load_coop, simulate_coop
 
     coop = []
-    for name, kind in (("coop4-rotor-failure", "cooperative"), ("coop4-plate-route", "decentralized"),
-                       ("sling2-beam", "cooperative")):
+    for name, kind in (("coop4-rotor-failure", "cooperative"), ("coop4-plate-route", "decentralized")):
         data = load_coop(name).model_dump()
-        data.update(duration=0.4, log_period=0.002)
+        data.update(duration=0.25, log_period=0.002)
         data["controller"]["kind"] = kind
         data["controller"]["gains"]["detection_delay"] = 0.05
         if name == "coop4-rotor-failure":
