@@ -34,11 +34,12 @@ CLAIMS: list[tuple[str, float, str, bool]] = [
     ("plant RK4 step (open loop)", 0.7, "us", False),
     ("closed loop, FLC + load", 1.1, "us/step", False),
     ("closed loop, NN-FLC + outer network", 1.6, "us/step", False),
+    ("cooperative loop, 3 vehicles + payload", 4.7, "us/step", False),
     ("vector env, 64 envs (residual)", 120e3, "env steps/s", True),
     ("single env, gym.make (residual)", 30e3, "env steps/s", True),
     ("sweep, 1000 x 60 s flights, 2 threads", 38.0, "s", False),
-    ("slung reproduce, cold cache", 210.0, "s", False),
-    ("pytest, the whole suite", 245.0, "s", False),
+    ("slung reproduce, cold cache", 215.0, "s", False),
+    ("pytest, the whole suite", 265.0, "s", False),
     ("MP4, 60 s flight at 25 fps", 39.0, "s", False),
 ]
 """(figure, the README's value, unit, higher is better); the last three need --full."""
@@ -70,6 +71,21 @@ def _engine() -> dict[str, float]:
     return {CLAIMS[0][0]: be.plant_us_per_step(), CLAIMS[1][0]: flc, CLAIMS[2][0]: nn}
 
 
+def _coop() -> dict[str, float]:
+    from slung.coop import load_coop
+    from slung.coop.loop import coop_loop
+    from slung.coop.run import ARGS, prepare
+
+    sc = load_coop("coop3-point-square")
+    best = float("inf")
+    for _ in range(4):  # the first loads the kernels
+        a = prepare(sc)
+        t0 = time.perf_counter()
+        coop_loop(*(a[k] for k in ARGS))
+        best = min(best, time.perf_counter() - t0)
+    return {CLAIMS[3][0]: best / round(sc.duration / sc.dt) * 1e6}
+
+
 def _env() -> dict[str, float]:
     import bench_env
     import gymnasium as gym
@@ -77,14 +93,14 @@ def _env() -> dict[str, float]:
     a = np.zeros(4, dtype=np.float32)
     vec = bench_env._vector(gym.make_vec("slung/SlungLoad-v0", num_envs=64), np.tile(a, (64, 1)), 300)
     single = bench_env._single(gym.make("slung/SlungLoad-v0"), a, 2000)
-    return {CLAIMS[3][0]: vec, CLAIMS[4][0]: single}
+    return {CLAIMS[4][0]: vec, CLAIMS[5][0]: single}
 
 
 def _sweep() -> dict[str, float]:
     import bench_sweep
 
     bench_sweep.timed(bench_sweep.spec(2), threads=2)
-    return {CLAIMS[5][0]: bench_sweep.timed(bench_sweep.spec(1000), 1, threads=2)}
+    return {CLAIMS[6][0]: bench_sweep.timed(bench_sweep.spec(1000), 1, threads=2)}
 
 
 def _wall(cmd: list[str], env: dict[str, str] | None = None, cwd: Path | None = None) -> float:
@@ -103,22 +119,22 @@ def _full() -> dict[str, float]:
         cache = Path(d) / "numba-cache"  # cold: nothing compiled yet
         env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
         slung_exe = str(Path(sys.executable).with_name("slung"))
-        out[CLAIMS[6][0]] = _wall([slung_exe, "reproduce", "--out", str(Path(d) / "report")], env)
+        out[CLAIMS[7][0]] = _wall([slung_exe, "reproduce", "--out", str(Path(d) / "report")], env)
         shutil.rmtree(cache, ignore_errors=True)
-        out[CLAIMS[7][0]] = _wall([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"], cwd=ROOT)
+        out[CLAIMS[8][0]] = _wall([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"], cwd=ROOT)
         data = load("square-flc-load").model_dump()
         data["duration"] = 60.0
         r = slung.simulate(Scenario.from_dict(data))
         t0 = time.perf_counter()
         animate(r, Path(d) / "f.mp4", fps=25.0)
-        out[CLAIMS[8][0]] = time.perf_counter() - t0
+        out[CLAIMS[9][0]] = time.perf_counter() - t0
     return out
 
 
 def main() -> None:
     full = "--full" in sys.argv
     print(f"machine: {_machine()}")
-    stages: list[Callable[[], dict[str, float]]] = [_engine, _env, _sweep] + ([_full] if full else [])
+    stages: list[Callable[[], dict[str, float]]] = [_engine, _coop, _env, _sweep] + ([_full] if full else [])
     measured: dict[str, float] = {}
     for stage in stages:
         measured.update(stage())
