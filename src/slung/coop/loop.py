@@ -192,14 +192,14 @@ def coop_loop(
             H[i] = ideal_rotors(P[i], thrusts[i], U[i])
         if clipped != 0:
             es[E_SAT] += 1.0
-        if k % log_every == 0:
-            _log(es, t, Z, U, H, P, C, pp, mu, thrusts, ref_n, lt, lZ, lT, lmu, lthr, lref, deriv, T, rk)
         # one RK4 step; a slack cable reaching its length inside it is a snap, located
         remaining = dt
         for ev in range(MAX_EVENTS):
             for j in range(nz):
                 Z0[j] = Z[j]
             coop_rk4(Z, U, H, P, C, pp, False, remaining, 1, T, rk)  # T: the tensions at Z0
+            if ev == 0 and k % log_every == 0:  # the state at t_k, the tensions there, the inputs held
+                _log(es, t, Z0, P, C, mu, thrusts, ref_n, lt, lZ, lT, lmu, lthr, lref, T)
             if ev == 0:  # the cables slack at the step's start (rare: only those carrying nothing)
                 any_slack = False
                 for kk in range(m):
@@ -210,7 +210,7 @@ def coop_loop(
                             slack[kk] = 1.0
                 if any_slack:
                     es[E_SLACK] += 1.0
-            if _excess(Z, P, C, slack) <= 0.0:
+            if not any_slack or _excess(Z, P, C, slack) <= 0.0:  # no snap within the step
                 break
             lo, hi, f_lo, f_hi = 0.0, 1.0, _excess(Z0, P, C, slack), _excess(Z, P, C, slack)
             side = 0
@@ -257,7 +257,8 @@ def coop_loop(
     evaluate_into(table, k * dt, ref)
     for j in range(3):
         ref[REF_X + j] += offP[j]
-    _log(es, k * dt, Z, U, H, P, C, pp, mu, thrusts, ref, lt, lZ, lT, lmu, lthr, lref, deriv, T, rk)
+    coop_deriv(Z, U, H, P, C, pp, False, deriv, T, rk[6 * nz + m :])  # the tensions at the end
+    _log(es, k * dt, Z, P, C, mu, thrusts, ref, lt, lZ, lT, lmu, lthr, lref, T)
 
 
 LEAVE_TIME = 6.0
@@ -325,17 +326,17 @@ def _check(Z: np.ndarray, P: np.ndarray, lim: np.ndarray, reach: np.ndarray, es:
         es[E_TVZ] = -vz
         return _SET_DOWN if -vz <= lim[L_VZ] else _STRIKE
     for i in range(n):
-        x = Z[i * ix.NX : (i + 1) * ix.NX]
+        o = i * ix.NX
         if i == fv and es[E_REL] != 0.0:
-            if x[ix.Z] <= 0.0:  # resting: held where it touched
+            if Z[o + ix.Z] <= 0.0:  # resting: held where it touched
                 es[E_FLAND] = 1.0
-                x[ix.Z] = 0.0
+                Z[o + ix.Z] = 0.0
                 for j in range(ix.VX, ix.R + 1):
-                    x[j] = 0.0
+                    Z[o + j] = 0.0
             continue
-        if x[ix.Z] <= 0.0:
+        if Z[o + ix.Z] <= 0.0:
             return _CRASHED
-        if abs(x[ix.PHI]) > lim[L_ATT] or abs(x[ix.THETA]) > lim[L_ATT]:
+        if abs(Z[o + ix.PHI]) > lim[L_ATT] or abs(Z[o + ix.THETA]) > lim[L_ATT]:
             return _ATT
     for i in range(n):
         for j in range(i + 1, n):
@@ -353,17 +354,17 @@ def _check(Z: np.ndarray, P: np.ndarray, lim: np.ndarray, reach: np.ndarray, es:
 
 @njit(cache=True, error_model="numpy")
 def _log(
-    es: np.ndarray, t: float, Z: np.ndarray, U: np.ndarray, H: np.ndarray, P: np.ndarray, C: np.ndarray,
-    pp: np.ndarray, mu: np.ndarray, thrusts: np.ndarray, ref: np.ndarray, lt: np.ndarray, lZ: np.ndarray,
-    lT: np.ndarray, lmu: np.ndarray, lthr: np.ndarray, lref: np.ndarray, deriv: np.ndarray, T: np.ndarray,
-    rk: np.ndarray,
+    es: np.ndarray, t: float, Z: np.ndarray, P: np.ndarray, C: np.ndarray, mu: np.ndarray,
+    thrusts: np.ndarray, ref: np.ndarray, lt: np.ndarray, lZ: np.ndarray, lT: np.ndarray, lmu: np.ndarray,
+    lthr: np.ndarray, lref: np.ndarray, T: np.ndarray,
 ) -> None:  # fmt: skip
+    """One log row: the state Z at t, the tensions T there, the asked forces, the thrusts held
+    from t, the nominal reference."""
     j = int(es[E_NLOG])
     if j >= lt.shape[0]:
         return
     nz = Z.shape[0]
     m = C.shape[0]
-    coop_deriv(Z, U, H, P, C, pp, False, deriv, T, rk[6 * nz + m :])
     lt[j] = t
     for i in range(nz):
         lZ[j, i] = Z[i]
