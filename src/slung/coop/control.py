@@ -109,6 +109,16 @@ def coop_gains_array(g: CoopGains, control_period: float, attitude: bool, floor:
     return c
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _lever(
+    C: np.ndarray, k: int, r11: float, r12: float, r13: float, r21: float, r22: float, r23: float, r31: float,
+    r32: float, r33: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """rho_k = R_P s_k [m]: cable k's attachment point from the payload's centre, world axes."""
+    sx, sy, sz = C[k, C_ATT], C[k, C_ATT + 1], C[k, C_ATT + 2]
+    return r11 * sx + r12 * sy + r13 * sz, r21 * sx + r22 * sy + r23 * sz, r31 * sx + r32 * sy + r33 * sz
+
+
 @njit(cache=True, error_model="numpy")
 def distribute(
     Z: np.ndarray, ip: int, C: np.ndarray, F: np.ndarray, M: np.ndarray, attitude: bool, mu_nom: np.ndarray,
@@ -131,10 +141,7 @@ def distribute(
     for k in range(m):
         if C[k, C_ON] == 0.0:
             continue
-        sx, sy, sz = C[k, C_ATT], C[k, C_ATT + 1], C[k, C_ATT + 2]
-        px = r11 * sx + r12 * sy + r13 * sz
-        py = r21 * sx + r22 * sy + r23 * sz
-        pz = r31 * sx + r32 * sy + r33 * sz
+        px, py, pz = _lever(C, k, r11, r12, r13, r21, r22, r23, r31, r32, r33)
         G[0] += 1.0
         G[r + 1] += 1.0
         G[2 * r + 2] += 1.0
@@ -194,10 +201,7 @@ def distribute(
             if C[k, C_ON] == 0.0:
                 mu[k, 0] = mu[k, 1] = mu[k, 2] = 0.0
                 continue
-            sx, sy, sz = C[k, C_ATT], C[k, C_ATT + 1], C[k, C_ATT + 2]
-            px = r11 * sx + r12 * sy + r13 * sz
-            py = r21 * sx + r22 * sy + r23 * sz
-            pz = r31 * sx + r32 * sy + r33 * sz
+            px, py, pz = _lever(C, k, r11, r12, r13, r21, r22, r23, r31, r32, r33)
             # B_k^T y = y_F + y_M x rho
             m0, m1, m2 = y[0], y[1], y[2]
             q0, q1, q2 = yn[0], yn[1], yn[2]

@@ -25,6 +25,7 @@ from slung.control.flc import FLCGains
 from slung.params import Params, format_validation_error
 from slung.scenarios.schema import (
     HoldSpec,
+    RotorFailure,
     RouteSpec,
     ScenarioError,
     SquareSpec,
@@ -60,14 +61,6 @@ class CoopCable(BaseModel):
     attach: Vec3 = Field((0.0, 0.0, 0.0), description="attachment point, payload body axes [m]")
 
 
-class RotorLoss(BaseModel):
-    """A rotor of this vehicle stops producing thrust at ``time``."""
-
-    model_config = _STRICT
-    rotor: int = Field(..., ge=1, le=4, description="rotor number 1..4")
-    time: float = Field(..., ge=0, description="failure time [s]")
-
-
 class CoopVehicle(BaseModel):
     """One vehicle: its parameters, its cable(s), where it starts."""
 
@@ -86,7 +79,7 @@ class CoopVehicle(BaseModel):
     rotor_diameter: float | None = Field(
         None, gt=0, description="rotor diameter [m]; default sqrt(2) l (the largest that do not overlap)"
     )
-    rotor_failure: RotorLoss | None = Field(None, description="the loss of one rotor")
+    rotor_failure: RotorFailure | None = Field(None, description="the loss of one rotor")
 
     @property
     def diameter(self) -> float:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -103,6 +103,37 @@ def _check(
     return ext, fps, size
 
 
+def write_frames(
+    frames: Iterable[np.ndarray], n: int, out: Path, fps: float, progress: Callable[[float], None] | None
+) -> None:
+    """Write the ``n`` RGB frames as ``out`` (.mp4 through imageio-ffmpeg, or .gif) at ``fps``,
+    under a temporary name renamed at the end (nothing half-written is left);
+    ``progress(fraction)`` as they go."""
+    ext = out.suffix.lower()
+    tmp = out.with_name(f".{out.stem}.part{ext}")
+    writer: Any = None
+    try:
+        for k, frame in enumerate(frames):
+            if ext == ".mp4":
+                if writer is None:
+                    writer = _mp4_writer(tmp, (frame.shape[1], frame.shape[0]), fps)
+                writer.send(np.ascontiguousarray(frame))
+            else:
+                if writer is None:
+                    writer = _Gif()
+                writer.add(frame, last=k == n - 1)
+            if progress is not None:
+                progress((k + 1) / n)
+        if ext == ".mp4":
+            writer.close()
+        else:
+            writer.save(tmp, fps)
+        tmp.replace(out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
 def animate(
     result: Result, out: str | Path, fps: float | None = None, follow: bool = True,
     start: float | None = None, end: float | None = None, speed: float = 1.0,
@@ -120,7 +151,7 @@ def animate(
     import matplotlib.pyplot as plt
 
     out = Path(out)
-    ext, fps, size = _check(out, fps, speed, size)
+    _, fps, size = _check(out, fps, speed, size)
     t = result.time
     t0 = 0.0 if start is None else float(start)
     t1 = float(t[-1]) if end is None else float(end)
@@ -132,30 +163,11 @@ def animate(
     frames_t = np.arange(t0, t1 + 1e-9, speed / fps)
     idx = np.minimum(np.searchsorted(t, frames_t), t.size - 1)
     scene = _Scene(result, idx, frames_t, follow, size)
-    tmp = out.with_name(f".{out.stem}.part{ext}")
-    writer: Any = None
     try:
-        for k, (ft, i) in enumerate(zip(frames_t, idx, strict=True)):
-            frame = scene.frame(ft, i)
-            if ext == ".mp4":
-                if writer is None:
-                    writer = _mp4_writer(tmp, (frame.shape[1], frame.shape[0]), fps)
-                writer.send(np.ascontiguousarray(frame))
-            else:
-                if writer is None:
-                    writer = _Gif()
-                writer.add(frame, last=k == len(frames_t) - 1)
-            if progress is not None:
-                progress((k + 1) / len(frames_t))
-        if ext == ".mp4":
-            writer.close()
-        else:
-            writer.save(tmp, fps)
-        tmp.replace(out)
+        frames = (scene.frame(ft, i) for ft, i in zip(frames_t, idx, strict=True))
+        write_frames(frames, len(frames_t), out, fps, progress)
     finally:
         plt.close(scene.fig)
-        if tmp.exists():
-            tmp.unlink()
     return out
 
 

@@ -7,12 +7,11 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import xarray as xr
 
-from slung.interface.animate import _check, _Gif, _mp4_writer
+from slung.interface.animate import _check, write_frames
 from slung.interface.coop_plots import box_edges
 from slung.plant.model import rotation
 from slung.plant.rotors import rotor_positions
@@ -42,7 +41,7 @@ def animate_coop(
     import matplotlib.pyplot as plt
 
     out = Path(out)
-    ext, fps, size = _check(out, fps, speed, size)
+    _, fps, size = _check(out, fps, speed, size)
     sc = json.loads(ds.attrs["scenario"])
     t = ds.time.values
     t0 = 0.0 if start is None else float(start)
@@ -87,55 +86,41 @@ def animate_coop(
     edges = box_edges(half) if rigid else None
     frames_t = np.arange(t0, t1 + 1e-9, speed / fps)
     idx = np.minimum(np.searchsorted(t, frames_t), t.size - 1)
-    tmp = out.with_name(f".{out.stem}.part{ext}")
-    writer: Any = None
     out.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        for k, (ft, i) in enumerate(zip(frames_t, idx, strict=True)):
-            hook_at = []
-            for v in range(n):
-                R = rotation(*X[i, v, 3:6])
-                tips = X[i, v, :3] + 3.0 * (R @ arms[v].T).T
-                arm_lines[v][0].set_data_3d(*np.stack([tips[0], tips[2]]).T)
-                arm_lines[v][1].set_data_3d(*np.stack([tips[1], tips[3]]).T)
-                hook_at.append(X[i, v, :3] + R @ hooks[v])
-            RP = _quat_rotation(Q[i])
-            for c in range(m):
-                a = P[i] + RP @ attach[c]
-                h = hook_at[cv[c]]
-                if failed and cv[c] == failed[0][0] and ft >= released:
-                    cables[c].set_data_3d([], [], [])
-                    continue
-                cables[c].set_data_3d(*np.stack([h, a]).T)
-                taut = np.linalg.norm(a - h) >= L[c] * (1 - 1e-6) or T[i, c] > 0.0
-                cables[c].set_linestyle("-" if taut else "--")
-            if rigid:
-                pts = P[i] + (RP @ edges.T).T
-                payload.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
-            else:
-                payload.set_data_3d([P[i, 0]], [P[i, 1]], [P[i, 2]])
-            j = max(0, int(np.searchsorted(t, ft - 4.0)))
-            trail.set_data_3d(P[j : i + 1, 0], P[j : i + 1, 1], P[j : i + 1, 2])
-            clock.set_text(f"t = {ft:6.2f} s")
-            fig.canvas.draw()
-            frame = np.asarray(fig.canvas.buffer_rgba())[..., :3]
-            if ext == ".mp4":
-                if writer is None:
-                    writer = _mp4_writer(tmp, (frame.shape[1], frame.shape[0]), fps)
-                writer.send(np.ascontiguousarray(frame))
-            else:
-                if writer is None:
-                    writer = _Gif()
-                writer.add(frame, last=k == len(frames_t) - 1)
-            if progress is not None:
-                progress((k + 1) / len(frames_t))
-        if ext == ".mp4":
-            writer.close()
+
+    def draw(ft: float, i: int) -> np.ndarray:
+        hook_at = []
+        for v in range(n):
+            R = rotation(*X[i, v, 3:6])
+            tips = X[i, v, :3] + 3.0 * (R @ arms[v].T).T
+            arm_lines[v][0].set_data_3d(*np.stack([tips[0], tips[2]]).T)
+            arm_lines[v][1].set_data_3d(*np.stack([tips[1], tips[3]]).T)
+            hook_at.append(X[i, v, :3] + R @ hooks[v])
+        RP = _quat_rotation(Q[i])
+        for c in range(m):
+            a = P[i] + RP @ attach[c]
+            h = hook_at[cv[c]]
+            if failed and cv[c] == failed[0][0] and ft >= released:
+                cables[c].set_data_3d([], [], [])
+                continue
+            cables[c].set_data_3d(*np.stack([h, a]).T)
+            taut = np.linalg.norm(a - h) >= L[c] * (1 - 1e-6) or T[i, c] > 0.0
+            cables[c].set_linestyle("-" if taut else "--")
+        if rigid:
+            pts = P[i] + (RP @ edges.T).T
+            payload.set_data_3d(pts[:, 0], pts[:, 1], pts[:, 2])
         else:
-            writer.save(tmp, fps)
-        tmp.replace(out)
+            payload.set_data_3d([P[i, 0]], [P[i, 1]], [P[i, 2]])
+        j = max(0, int(np.searchsorted(t, ft - 4.0)))
+        trail.set_data_3d(P[j : i + 1, 0], P[j : i + 1, 1], P[j : i + 1, 2])
+        clock.set_text(f"t = {ft:6.2f} s")
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[..., :3]
+
+    try:
+        write_frames(
+            (draw(ft, i) for ft, i in zip(frames_t, idx, strict=True)), len(frames_t), out, fps, progress
+        )
     finally:
         plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
     return out
