@@ -137,8 +137,14 @@ def test_the_cli_flies_a_cooperative_scenario_and_refuses_bad_input(tmp_path):
     res = CliRunner().invoke(app, ["run", str(bad), "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
     assert "not taut at the start" in res.output and len(res.output.strip().splitlines()) == 1
-    res = CliRunner().invoke(app, ["run", "sling2-beam", "--out", str(tmp_path / "s"), "--no-figures"])
+    res = CliRunner().invoke(
+        app, ["run", "sling2-beam", "--out", str(tmp_path / "s"), "--no-figures", "--csv"]
+    )
     assert res.exit_code == 0 and (tmp_path / "s" / "result.nc").exists()
+    import pandas as pd
+
+    table = pd.read_csv(tmp_path / "s" / "result.csv")
+    assert {"time", "xP", "x_0", "tension_1", "thrust_0_4"} <= set(table.columns) and len(table) > 4000
     assert set(bundled_coop()) == {
         "coop3-point-square",
         "coop4-plate-route",

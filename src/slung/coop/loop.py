@@ -25,7 +25,7 @@ from numba import njit
 from slung.control.antiswing import A_SHAPER, shape_input
 from slung.control.fault_tolerant import ftc_step
 from slung.control.flc import flc_step
-from slung.coop.control import CS_TDET, cooperative_step
+from slung.coop.control import CS_TDET, NW, cooperative_step
 from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.cable import hook_kinematics
@@ -119,7 +119,7 @@ def coop_loop(
     Z: np.ndarray, P: np.ndarray, C: np.ndarray, pp: np.ndarray, pn: np.ndarray, dt: float, n_steps: int,
     ctrl_every: int, log_every: int, table: np.ndarray, offP: np.ndarray, offV: np.ndarray, kind: int,
     cc: np.ndarray, MU: np.ndarray, cs: np.ndarray, rd: np.ndarray, flc_c: np.ndarray, flc_s: np.ndarray,
-    fail_time: np.ndarray, fail_vehicle: int, ftc_c: np.ndarray, ftc_s: np.ndarray, ftc_table: np.ndarray,
+    fail_time: np.ndarray, fail_vehicle: int, ftc_c: np.ndarray, ftc_s: np.ndarray, leave_at: np.ndarray,
     lim: np.ndarray, reach: np.ndarray, es: np.ndarray, lt: np.ndarray, lZ: np.ndarray, lT: np.ndarray,
     lmu: np.ndarray, lthr: np.ndarray, lref: np.ndarray, w: np.ndarray, shaper: np.ndarray,
 ) -> None:  # fmt: skip
@@ -145,7 +145,7 @@ def coop_loop(
     J = np.zeros(m)
     mu = np.zeros((m, 3))
     mu_nom = np.zeros((m, 3))
-    wc = np.zeros(112)
+    wc = np.zeros(NW)
     Z0 = np.zeros(nz)
     slack = np.zeros(m)
     snapping = np.zeros(m)
@@ -184,7 +184,7 @@ def coop_loop(
                         refv[REF_X + j] += offV[i, j] - offP[j]
                     flc_step(flc_c[i], flc_s[i], t, Z[i * ix.NX : (i + 1) * ix.NX], refv, cmd[i], aux)
             if skip >= 0:
-                _leave(t, t_detect, ref, offP, offV[skip], ftc_table, refv)
+                _leave(t, t_detect, ref, offP, offV[skip], leave_at, refv)
                 ftc_step(ftc_c, ftc_s, t, Z[skip * ix.NX : (skip + 1) * ix.NX], refv, cmd[skip], aux)
         clipped = 0
         for i in range(n):

@@ -94,6 +94,30 @@ class CoopResult:
     def metrics(self) -> dict[str, float | int | None]:
         return json.loads(self.data.attrs["metrics"])
 
+    def to_csv(self, path) -> None:
+        """Every logged variable as CSV columns over time: per vehicle ``x_0``, per cable
+        ``tension_0``, per vehicle and rotor ``thrust_0_1`` (written through a temporary file)."""
+        from pathlib import Path
+
+        import pandas as pd
+
+        ds = self.data
+        cols = {"time": ds.time.values}
+        for name, var in ds.data_vars.items():
+            if var.dims == ("time",):
+                cols[name] = var.values
+            elif var.dims in (("time", "vehicle"), ("time", "cable")):
+                for j in range(var.shape[1]):
+                    cols[f"{name}_{j}"] = var.values[:, j]
+            elif var.dims == ("time", "vehicle", "rotor"):
+                for j in range(var.shape[1]):
+                    for r in range(var.shape[2]):
+                        cols[f"{name}_{j}_{r + 1}"] = var.values[:, j, r]
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.part")
+        pd.DataFrame(cols).to_csv(tmp, index=False)
+        tmp.replace(path)
+
     def save(self, path) -> None:
         from pathlib import Path
 
@@ -265,7 +289,7 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
         from slung.control.fault_tolerant import NCP_FTC, NS_FTC
 
         ftc_c, ftc_s = np.zeros(NCP_FTC), np.zeros(NS_FTC)
-    ftc_table = np.zeros(3)  # where the failed vehicle is lowered (coop.loop._leave)
+    leave_at = np.zeros(3)  # where the failed vehicle is lowered (filled by coop.loop._leave)
     lim = np.zeros(NCL)
     lim[L_VZ], lim[L_ATT], lim[L_BOUND] = sc.limits.set_down_vz, sc.limits.att_max, sc.limits.bound
     lim[L_HALF : L_HALF + 3] = np.array(pay.size) / 2
@@ -286,7 +310,7 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
         "ctrl_every": round(sc.control_period / sc.dt), "log_every": log_every, "table": table_ref.table,
         "offP": offP, "offV": offV, "kind": 0 if sc.controller.kind == "cooperative" else 1, "cc": cc,
         "MU": MU, "cs": cs, "rd": np.zeros((n, NRD)), "flc_c": flc_c, "flc_s": flc_s,
-        "fail_time": fail_time, "fail_vehicle": fv, "ftc_c": ftc_c, "ftc_s": ftc_s, "ftc_table": ftc_table,
+        "fail_time": fail_time, "fail_vehicle": fv, "ftc_c": ftc_c, "ftc_s": ftc_s, "leave_at": leave_at,
         "lim": lim, "reach": reach, "es": es, "lt": np.zeros(nl), "lZ": np.zeros((nl, len(Z))),
         "lT": np.zeros((nl, m)), "lmu": np.zeros((nl, m)), "lthr": np.zeros((nl, n, 4)),
         "lref": np.zeros((nl, 6)), "w": np.zeros(scratch_size(n, m) + len(Z)), "shaper": shaper,
@@ -295,7 +319,7 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
 
 ARGS = (
     "Z", "P", "C", "pp", "pn", "dt", "n_steps", "ctrl_every", "log_every", "table", "offP", "offV", "kind",
-    "cc", "MU", "cs", "rd", "flc_c", "flc_s", "fail_time", "fail_vehicle", "ftc_c", "ftc_s", "ftc_table",
+    "cc", "MU", "cs", "rd", "flc_c", "flc_s", "fail_time", "fail_vehicle", "ftc_c", "ftc_s", "leave_at",
     "lim", "reach", "es", "lt", "lZ", "lT", "lmu", "lthr", "lref", "w", "shaper",
 )  # fmt: skip
 

@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from slung.control.antiswing import AntiSwingSpec
 from slung.control.flc import FLCGains
 from slung.params import Params, format_validation_error
+from slung.plant.cooperative import MAX_CABLES, MAX_VEHICLES, TAUT_TOL
 from slung.scenarios.schema import (
     HoldSpec,
     RotorFailure,
@@ -47,10 +48,6 @@ __all__ = [
 
 _STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 Vec3 = tuple[float, float, float]
-MAX_VEHICLES = 6
-MAX_CABLES = 6
-TAUT_TOL = 1e-6
-"""The start's cables must be at their lengths to this fraction (else they are not all taut)."""
 
 
 class CoopCable(BaseModel):

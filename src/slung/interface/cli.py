@@ -91,7 +91,7 @@ def run(
     from slung.simulation import simulate
 
     if is_cooperative(scenario):
-        _run_coop(scenario, Path(out), figures)
+        _run_coop(scenario, Path(out), figures, csv)
         return
     try:
         sc = load(scenario)
@@ -114,8 +114,9 @@ def run(
     typer.echo(f"  wrote {Path(out) / 'result.nc'}" + (" and figures" if figures else ""))
 
 
-def _run_coop(scenario: str, out: Path, figures: bool) -> None:
-    """`slung run` of a cooperative scenario: DIR/result.nc, DIR/metrics.json, a figure."""
+def _run_coop(scenario: str, out: Path, figures: bool, csv: bool) -> None:
+    """`slung run` of a cooperative scenario: DIR/result.nc, DIR/metrics.json, the figures, and
+    with ``csv`` DIR/result.csv."""
     import json
 
     from slung.coop import load_coop, simulate_coop
@@ -134,6 +135,8 @@ def _run_coop(scenario: str, out: Path, figures: bool) -> None:
             from slung.interface.coop_plots import save_coop_figures
 
             save_coop_figures(result, out)
+        if csv:
+            result.to_csv(out / "result.csv")
     except OSError as exc:
         _fail(f"cannot write into {out}: {exc}")
         return

@@ -294,7 +294,7 @@ def coop_deriv(
     bilateral: bool, out: np.ndarray, T: np.ndarray, w: np.ndarray,
 ) -> None:  # fmt: skip
     """dZ/dt into ``out`` and the cables' tensions [N] into ``T`` (m); w: scratch of at least
-    m (m + 18) entries. Module docstring for the equations."""
+    m (m + 17) entries. Module docstring for the equations."""
     n = P.shape[0]
     m = C.shape[0]
     ip = n * ix.NX
