@@ -118,6 +118,13 @@ def test_a_rotor_loss_lets_the_failed_vehicle_go_and_the_others_carry_on(kind):
         ({"vehicles.0.cables": [{"length": 2.0, "attach": [0.3, 0.0, 0.0]}]}, "attach"),
         ({"vehicles.0.position": [0.0, 0.0, 3.0]}, "not taut at the start"),
         ({"vehicles.1.azimuth": 0.05}, "closer than their rotors allow"),
+        (
+            {
+                "vehicles.0.rotor_failure": {"rotor": 1, "time": 5.0},
+                "vehicles.1.rotor_failure": {"rotor": 2, "time": 6.0},
+            },
+            "one rotor failure per run",
+        ),
     ],
 )
 def test_bad_input_is_one_line_naming_the_field(change, words):

@@ -239,8 +239,6 @@ def prepare(sc: CoopScenario, reference: Reference | None = None, offP=None, off
     Z[ip + S_Q : ip + S_Q + 4] = _quaternion_yaw(pay.yaw)
     attitude = pay.kind == "rigid" and n >= 2
     failures = [(i, v.rotor_failure) for i, v in enumerate(sc.vehicles) if v.rotor_failure is not None]
-    if len(failures) > 1:
-        raise ScenarioError("vehicles.rotor_failure: one rotor failure per run")
     fv = failures[0][0] if failures else -1
     g = sc.controller.gains
     MU = np.zeros((2, m, 3))

@@ -220,6 +220,8 @@ class CoopScenario(BaseModel):
                 raise ValueError(f"vehicles[{i}]: a sling of unequal legs needs an explicit position")
             if v.rotor_failure is not None and v.rotor_failure.time >= self.duration:
                 raise ValueError(f"vehicles[{i}].rotor_failure.time: after the run's end ({self.duration} s)")
+        if sum(v.rotor_failure is not None for v in self.vehicles) > 1:
+            raise ValueError("vehicles.rotor_failure: one rotor failure per run")
         if n == 1 and self.vehicles[0].rotor_failure is not None:
             raise ValueError("vehicles[0].rotor_failure: needs other vehicles to take its share (n >= 2)")
         starts = self.start_positions()
