@@ -116,7 +116,7 @@ def test_a_rotor_loss_lets_the_failed_vehicle_go_and_the_others_carry_on(kind):
         ({"vehicles": []}, "vehicles: 0 given"),
         ({"vehicles": [{"azimuth": 1.0 * i} for i in range(7)]}, "vehicles: 7 given"),
         ({"vehicles.0.cables": [{"length": 2.0, "attach": [0.3, 0.0, 0.0]}]}, "attach"),
-        ({"vehicles.0.position": [0.0, 0.0, 3.0]}, "not taut at the start"),
+        ({"vehicles.0.position": [0.0, 0.0, 3.0]}, "not at its length at the start"),
         ({"vehicles.1.azimuth": 0.05}, "closer than their rotors allow"),
         (
             {
@@ -143,7 +143,7 @@ def test_the_cli_flies_a_cooperative_scenario_and_refuses_bad_input(tmp_path):
     bad.write_text("duration = 5.0\n[[vehicles]]\nposition = [0.0, 0.0, 9.0]\n")
     res = CliRunner().invoke(app, ["run", str(bad), "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
-    assert "not taut at the start" in res.output and len(res.output.strip().splitlines()) == 1
+    assert "not at its length at the start" in res.output and len(res.output.strip().splitlines()) == 1
     res = CliRunner().invoke(
         app, ["run", "sling2-beam", "--out", str(tmp_path / "s"), "--no-figures", "--csv"]
     )

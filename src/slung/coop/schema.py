@@ -209,21 +209,21 @@ class CoopScenario(BaseModel):
                 s = np.array(c.attach)
                 if self.payload.kind == "point" and np.any(s != 0.0):
                     raise ValueError(
-                        f"vehicles[{i}].cables[{j}].attach: a point payload has its cables at (0, 0, 0)"
+                        f"vehicles.{i}.cables.{j}.attach: a point payload has its cables at (0, 0, 0)"
                     )
                 if np.any(np.abs(s) > half * (1.0 + 1e-9)):
                     raise ValueError(
-                        f"vehicles[{i}].cables[{j}].attach: {tuple(s)} is outside the payload "
+                        f"vehicles.{i}.cables.{j}.attach: {tuple(s)} is outside the payload "
                         f"(a box of {self.payload.size} m about its centre)"
                     )
             if len(v.cables) > 1 and v.position is None and not _sling_symmetric(v, self.payload.kind):
-                raise ValueError(f"vehicles[{i}]: a sling of unequal legs needs an explicit position")
+                raise ValueError(f"vehicles.{i}: a sling of unequal legs needs an explicit position")
             if v.rotor_failure is not None and v.rotor_failure.time >= self.duration:
-                raise ValueError(f"vehicles[{i}].rotor_failure.time: after the run's end ({self.duration} s)")
+                raise ValueError(f"vehicles.{i}.rotor_failure.time: after the run's end ({self.duration} s)")
         if sum(v.rotor_failure is not None for v in self.vehicles) > 1:
             raise ValueError("vehicles.rotor_failure: one rotor failure per run")
         if n == 1 and self.vehicles[0].rotor_failure is not None:
-            raise ValueError("vehicles[0].rotor_failure: needs other vehicles to take its share (n >= 2)")
+            raise ValueError("vehicles.0.rotor_failure: needs other vehicles to take its share (n >= 2)")
         starts = self.start_positions()
         for i, v in enumerate(self.vehicles):
             for j, (c, a) in enumerate(zip(v.cables, self.attachments_world(i), strict=True)):
@@ -231,18 +231,18 @@ class CoopScenario(BaseModel):
                 d = float(np.linalg.norm(a - hook))
                 if abs(d - c.length) > TAUT_TOL * c.length + 1e-9:
                     raise ValueError(
-                        f"vehicles[{i}].cables[{j}]: not taut at the start (hook {d:.4f} m from its "
-                        f"attachment point, length {c.length} m)"
+                        f"vehicles.{i}.cables.{j}: not at its length at the start (the hook {d:.4f} m from "
+                        f"its attachment point, the cable {c.length} m): every cable must start taut"
                     )
             if starts[i][2] < 0.0:
-                raise ValueError(f"vehicles[{i}].position: starts below the ground (z < 0)")
+                raise ValueError(f"vehicles.{i}.position: starts below the ground (z < 0)")
         for i in range(n):
             for j in range(i + 1, n):
                 gap = float(np.linalg.norm(starts[i] - starts[j]))
                 need = self.vehicles[i].reach + self.vehicles[j].reach
                 if gap < need:
                     raise ValueError(
-                        f"vehicles[{j}]: starts {gap:.3f} m from vehicles[{i}], closer than their rotors "
+                        f"vehicles.{j}: starts {gap:.3f} m from vehicles.{i}, closer than their rotors "
                         f"allow ({need:.3f} m)"
                     )
         if self.payload.position[2] - self._payload_depth() < 0.0:

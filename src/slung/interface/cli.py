@@ -175,7 +175,8 @@ def animate(
     end: Annotated[float | None, typer.Option(help="last frame's time [s] (default: the run's end)")] = None,
 ) -> None:
     """Animate a saved run: MP4 (imageio-ffmpeg) or GIF; a 3-D view of the vehicle and the load
-    beside traces of the swing, the tracking error and the rotor thrusts."""
+    beside traces of the swing, the tracking error and the rotor thrusts (a cooperative run: a 3-D
+    view of every vehicle, cable and the payload)."""
     from slung.interface.animate import animate as render
 
     pixels = None
