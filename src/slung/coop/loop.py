@@ -40,6 +40,7 @@ from slung.plant.cooperative import (
     coop_snap,
     payload_rotation,
 )
+from slung.simulation.illinois import illinois_point, illinois_update
 from slung.simulation.step import command_rotors, ideal_rotors
 from slung.status import SimStatus
 from slung.trajectory.segments import NREF, REF_AX, REF_VX, REF_X, evaluate_into
@@ -80,17 +81,10 @@ _COMPLETED = int(SimStatus.COMPLETED)
 @njit(cache=True, error_model="numpy")
 def _excess(Z: np.ndarray, P: np.ndarray, C: np.ndarray, slack: np.ndarray) -> float:
     """The largest |d_k| - L_k [m] over the cables flagged slack (-inf if none)."""
-    n = P.shape[0]
-    ip = n * ix.NX
     worst = -math.inf
     for k in range(C.shape[0]):
-        if slack[k] == 0.0:
-            continue
-        i = int(C[k, C_VEH])
-        hx, hy, hz = hook_kinematics(Z[i * ix.NX : (i + 1) * ix.NX], P[i])[:3]
-        ax, ay, az = attachment_kinematics(Z, ip, C, k)[:3]
-        d = math.sqrt((ax - hx) ** 2 + (ay - hy) ** 2 + (az - hz) ** 2)
-        worst = max(worst, d - C[k, C_L])
+        if slack[k] != 0.0:
+            worst = max(worst, _excess_one(Z, P, C, k))
     return worst
 
 
@@ -210,28 +204,21 @@ def coop_loop(
                             slack[kk] = 1.0
                 if any_slack:
                     es[E_SLACK] += 1.0
-            if not any_slack or _excess(Z, P, C, slack) <= 0.0:  # no snap within the step
+            f_hi = -_excess(Z, P, C, slack)  # the event (a slack cable at its length) where <= 0
+            if not any_slack or f_hi > 0.0:  # no snap within the step
                 break
-            lo, hi, f_lo, f_hi = 0.0, 1.0, _excess(Z0, P, C, slack), _excess(Z, P, C, slack)
+            lo, f_lo, hi = 0.0, -_excess(Z0, P, C, slack), 1.0
             side = 0
-            for _it in range(60):  # Illinois on the step fraction
-                tau = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+            for _it in range(60):  # Illinois on the step fraction (simulation.illinois)
+                if hi - lo <= EVENT_TOL:
+                    break
+                tau = illinois_point(lo, f_lo, hi, f_hi)
                 for j in range(nz):
                     Z[j] = Z0[j]
                 coop_rk4(Z, U, H, P, C, pp, False, tau * remaining, 1, J, rk)
-                f = _excess(Z, P, C, slack)
-                if f > 0.0:
-                    hi, f_hi = tau, f
-                    if side == 1:
-                        f_lo *= 0.5
-                    side = 1
-                else:
-                    lo, f_lo = tau, f
-                    if side == -1:
-                        f_hi *= 0.5
-                    side = -1
-                if hi - lo < EVENT_TOL:
-                    break
+                lo, f_lo, hi, f_hi, side = illinois_update(
+                    lo, f_lo, hi, f_hi, side, tau, -_excess(Z, P, C, slack)
+                )
             for j in range(nz):  # the state at the snap (the cable just at its length)
                 Z[j] = Z0[j]
             coop_rk4(Z, U, H, P, C, pp, False, hi * remaining, 1, J, rk)

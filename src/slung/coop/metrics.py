@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from slung.coop.schema import CoopScenario
+from slung.plant.cooperative import euler_matrix, quaternion_matrix
 from slung.status import SimStatus
 
 __all__ = ["UNITS", "coop_metrics"]
@@ -32,31 +33,6 @@ UNITS = {
     "slack_time": "s", "snaps": "-", "snap_impulse_max": "N s", "clearance_min": "m",
     "saturation_time": "s", "flight_time": "s",
 }  # fmt: skip
-
-
-def _rotation(qw, qx, qy, qz) -> np.ndarray:
-    s = 1.0 / np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw, qx, qy, qz = qw * s, qx * s, qy * s, qz * s
-    return np.stack(
-        [
-            np.stack([1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)], -1),
-            np.stack([2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)], -1),
-            np.stack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)], -1),
-        ],
-        -2,
-    )
-
-
-def _euler_rotation(phi, theta, psi) -> np.ndarray:
-    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
-    return np.stack(
-        [
-            np.stack([ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp], -1),
-            np.stack([ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp], -1),
-            np.stack([-st, sf * ct, cf * ct], -1),
-        ],
-        -2,
-    )
 
 
 def coop_metrics(sc: CoopScenario, ds: xr.Dataset, counters: dict, status: SimStatus) -> dict:
@@ -70,7 +46,7 @@ def coop_metrics(sc: CoopScenario, ds: xr.Dataset, counters: dict, status: SimSt
     out["payload_max_error"] = float(err.max())
     out["payload_attitude_rms"] = None
     if sc.payload.kind == "rigid":
-        R = _rotation(ds.qwP.values, ds.qxP.values, ds.qyP.values, ds.qzP.values)
+        R = quaternion_matrix(np.stack([ds.qwP.values, ds.qxP.values, ds.qyP.values, ds.qzP.values], -1))
         psi = sc.trajectory.psi
         Rr = np.array([[math.cos(psi), -math.sin(psi), 0], [math.sin(psi), math.cos(psi), 0], [0, 0, 1.0]])
         tr = np.einsum("ij,tij->t", Rr, R)
@@ -79,7 +55,7 @@ def coop_metrics(sc: CoopScenario, ds: xr.Dataset, counters: dict, status: SimSt
     # the attached vehicles' mean hook; a cable counts as attached while it carries or is taut
     n = ds.sizes["vehicle"]
     hooks = np.zeros((ds.sizes["time"], n, 3))
-    R = _euler_rotation(ds.phi.values, ds.theta.values, ds.psi.values)  # (time, vehicle, 3, 3)
+    R = euler_matrix(ds.phi.values, ds.theta.values, ds.psi.values)  # (time, vehicle, 3, 3)
     for i, v in enumerate(sc.vehicles):
         hooks[:, i] = np.stack([ds.x.values[:, i], ds.y.values[:, i], ds.z.values[:, i]], -1)
         hooks[:, i] += R[:, i] @ np.array(v.params.hook_offset)

@@ -339,17 +339,10 @@ def _collect(sc: CoopScenario, a: dict, C0: np.ndarray) -> CoopResult:
     t = a["lt"][:nl]
     Zl = a["lZ"][:nl]
     ip = n * ix.NX
-    names = ("x", "y", "z", "phi", "theta", "psi")
     data = {}
-    for j, name in enumerate(names):
-        data[name] = (("time", "vehicle"), Zl[:, [i * ix.NX + j for i in range(n)]])
-    for name in ("vx", "vy", "vz", "p", "q", "r"):
-        j = (
-            getattr(ix, name.upper())
-            if name not in ("p", "q", "r")
-            else {"p": ix.P, "q": ix.Q, "r": ix.R}[name]
-        )
-        data[name] = (("time", "vehicle"), Zl[:, [i * ix.NX + j for i in range(n)]])
+    for j, name in enumerate(ix.STATE_NAMES):  # the vehicles' states (their load entries stay 0)
+        if j not in (ix.PHIL, ix.THETAL, ix.DPHIL, ix.DTHETAL):
+            data[name] = (("time", "vehicle"), Zl[:, [i * ix.NX + j for i in range(n)]])
     data["thrust"] = (("time", "vehicle", "rotor"), a["lthr"][:nl])
     for j, name in enumerate(("xP", "yP", "zP")):
         data[name] = (("time",), Zl[:, ip + S_R + j])

@@ -13,19 +13,11 @@ import xarray as xr
 
 from slung.interface.animate import _check, write_frames
 from slung.interface.coop_plots import box_edges
+from slung.plant.cooperative import quaternion_matrix
 from slung.plant.model import rotation
 from slung.plant.rotors import rotor_positions
 
 __all__ = ["animate_coop"]
-
-
-def _quat_rotation(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])  # fmt: skip
 
 
 def animate_coop(
@@ -96,7 +88,7 @@ def animate_coop(
             arm_lines[v][0].set_data_3d(*np.stack([tips[0], tips[2]]).T)
             arm_lines[v][1].set_data_3d(*np.stack([tips[1], tips[3]]).T)
             hook_at.append(X[i, v, :3] + R @ hooks[v])
-        RP = _quat_rotation(Q[i])
+        RP = quaternion_matrix(Q[i])
         for c in range(m):
             a = P[i] + RP @ attach[c]
             h = hook_at[cv[c]]

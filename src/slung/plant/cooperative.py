@@ -63,8 +63,10 @@ __all__ = [
     "coop_energy",
     "coop_rk4",
     "coop_snap",
+    "euler_matrix",
     "payload_rotation",
     "payload_slot",
+    "quaternion_matrix",
     "scratch_size",
 ]
 
@@ -421,6 +423,32 @@ def coop_rk4(
         coop_deriv(zt, U, H, P, C, pp, bilateral, k4, Tt, rest)
         for i in range(nz):
             Z[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+def quaternion_matrix(q: np.ndarray) -> np.ndarray:
+    """R_P (..., 3, 3) from quaternions (..., 4) = (w, x, y, z), normalised: :func:`payload_rotation`
+    for arrays of logged states (numpy, outside the kernels)."""
+    q = np.asarray(q, dtype=float)
+    qw, qx, qy, qz = np.moveaxis(q / np.linalg.norm(q, axis=-1, keepdims=True), -1, 0)
+    rows = [
+        [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)],
+        [2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)],
+        [2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)],
+    ]
+    return np.stack([np.stack(r, -1) for r in rows], -2)
+
+
+def euler_matrix(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """R (..., 3, 3) of ZYX Euler angles [rad] (``plant.coupled.rotation_entries``) for arrays of
+    logged states (numpy, outside the kernels)."""
+    cf, sf, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
+    cp, sp = np.cos(psi), np.sin(psi)
+    rows = [
+        [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
+        [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
+        [-st, sf * ct, cf * ct],
+    ]
+    return np.stack([np.stack(r, -1) for r in rows], -2)
 
 
 def coop_energy(Z: np.ndarray, P: np.ndarray, pp: np.ndarray) -> float:

@@ -68,6 +68,7 @@ from slung.plant.cable import (
 )
 from slung.plant.coupled import deriv_h, load_drag, load_height
 from slung.plant.integrate import rk4_step
+from slung.simulation.illinois import illinois_point, illinois_update
 from slung.simulation.step import LIM_GROUND, LIM_LOAD_VZ, settle
 from slung.status import SimStatus
 
@@ -206,25 +207,14 @@ def _locate(
     for _ in range(100):
         if b - a <= EVENT_TOL * h:
             break
-        s = (a * fb - b * fa) / (fb - fa)
-        if not (a < s < b):
-            s = 0.5 * (a + b)
+        s = illinois_point(a, fa, b, fb)
         if taut:
             fs = _taut_value(kind, x, u, h_rot, p, s, w[_XB : _XB + ix.NX], w[_K : _K + 5 * ix.NX])
         else:
             fs = _free_value(
                 kind, z, u, h_rot, p, cp, mode, grounded, s, w[_ZB : _ZB + NZ], w[_KZ : _KZ + 5 * NZ]
             )
-        if fs <= 0.0:
-            b, fb = s, fs
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a, fa = s, fs
-            if side == 1:
-                fb *= 0.5
-            side = 1
+        a, fa, b, fb, side = illinois_update(a, fa, b, fb, side, s, fs)
     return b - a0
 
 
