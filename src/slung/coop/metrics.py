@@ -61,16 +61,15 @@ def coop_metrics(sc: CoopScenario, ds: xr.Dataset, counters: dict, status: SimSt
         hooks[:, i] += R[:, i] @ np.array(v.params.hook_offset)
     cv = ds.cable_vehicle.values
     T = ds.tension.values
-    carrying = [i for i in range(n) if sc.vehicles[i].rotor_failure is None]
-    centre = hooks[:, carrying].mean(axis=1)
+    holding = np.ones((ds.sizes["time"], n), dtype=bool)  # a vehicle holds its cables until it lets go
+    for i, v in enumerate(sc.vehicles):
+        if v.rotor_failure is not None:
+            holding[:, i] = ds.time.values < v.rotor_failure.time + sc.controller.gains.detection_delay
+    centre = (hooks * holding[..., None]).sum(axis=1) / holding.sum(axis=1)[:, None]
     d = centre - rP
     swing = np.arctan2(np.linalg.norm(d[:, :2], axis=1), d[:, 2])
     out["payload_swing_max"] = float(swing.max())
-    attached = np.ones_like(T, dtype=bool)
-    for k in range(T.shape[1]):
-        rf = sc.vehicles[cv[k]].rotor_failure
-        if rf is not None:
-            attached[:, k] = ds.time.values < rf.time + sc.controller.gains.detection_delay
+    attached = holding[:, cv]
     m_a = attached.sum(axis=1)
     share = sc.payload.mass * sc.vehicles[0].params.g / np.maximum(m_a, 1)
     Tm = np.where(attached, T, np.nan)
