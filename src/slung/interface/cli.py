@@ -362,6 +362,80 @@ def sweep(
         typer.echo(f"  wrote {len(paths)} figures into {out / 'figures'}")
 
 
+@app.command()
+def bench(
+    entrants: Annotated[
+        list[str] | None,
+        typer.Argument(
+            help="built-in entrants (--list shows them), module:name or file.py:name; default: all built-ins"
+        ),
+    ] = None,
+    tasks: Annotated[
+        list[str] | None, typer.Option("--tasks", "-t", help="task families (default: all)")
+    ] = None,
+    seeds: Annotated[int, typer.Option(help="tasks per family")] = 20,
+    first: Annotated[int | None, typer.Option(help="first seed (default: 0, or 1000 with --report)")] = None,
+    report: Annotated[
+        bool, typer.Option(help="fly the report seeds (1000 on) instead of the tuning seeds 0-99")
+    ] = False,
+    out: Annotated[Path, typer.Option("--out", "-o", help="bench.nc, leaderboard.md, index.html")] = Path(
+        "bench"
+    ),
+    threads: Annotated[int | None, typer.Option(min=1, help="threads (default: cores)")] = None,
+    action: Annotated[
+        str | None, typer.Option(help="a user policy's env action mode (residual, rates, thrusts)")
+    ] = None,
+    list_: Annotated[
+        bool, typer.Option("--list", help="list the families and the built-in entrants")
+    ] = False,
+) -> None:
+    """Score controllers on the standard suite of slung-load tasks (docs/bench.md)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from slung.bench import ENTRANTS, FAMILIES, BenchError, leaderboard, run, scores
+
+    if list_:
+        typer.echo("families:")
+        for f in FAMILIES.values():
+            typer.echo(f"  {f.name:16s} {f.description}")
+        typer.echo("built-in entrants:")
+        for e in ENTRANTS.values():
+            typer.echo(f"  {e.name:16s} {e.description}")
+        return
+    t0 = time.perf_counter()
+    bar = Progress(
+        TextColumn("bench"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), transient=True
+    )
+    task = bar.add_task("bench", total=None)
+    try:
+        with bar:
+            ds = run(
+                entrants or None,
+                tasks or None,
+                seeds=seeds,
+                first=first,
+                report=report,
+                out=out,
+                threads=threads,
+                action=action,
+                progress=lambda d, n: bar.update(task, completed=d, total=n),
+            )
+    except BenchError as exc:
+        _fail(str(exc))
+        return
+    except OSError as exc:
+        _fail(f"cannot write into {out}: {exc}")
+        return
+    except KeyboardInterrupt:
+        _fail_interrupted("nothing was written")
+        return
+    typer.echo(leaderboard(scores(ds)).split("\n#### ")[0].rstrip())
+    typer.echo(
+        f"{ds.sizes['task']} tasks in {time.perf_counter() - t0:.1f} s; "
+        f"{out}/leaderboard.md, {out}/index.html"
+    )
+
+
 tune_app = typer.Typer(no_args_is_help=True, help="Tune a method for a scenario.")
 app.add_typer(tune_app, name="tune")
 

@@ -14,6 +14,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
+from slung.interface.bench_report import bench_section
 from slung.interface.cable_report import CABLE_SCENARIOS, cable_section
 from slung.interface.coop_report import coop_section
 from slung.interface.nn_report import nn_section
@@ -205,6 +206,7 @@ def results_markdown(
     real: str | None = None,
     cable: str | None = None,
     coop: str | None = None,
+    bench: str | None = None,
 ) -> str:
     """docs/results.md: the summary tables of ``slung reproduce``, one row per scenario."""
     head = "| scenario | " + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |\n"
@@ -238,6 +240,7 @@ def results_markdown(
         + (f"\n## Real rotors and sensors\n\n{real}" if real else "")
         + (f"\n## Slack cables\n\n{cable}" if cable else "")
         + (f"\n## Cooperative transport\n\n{coop}" if coop else "")
+        + (f"\n## The bench (quick subset)\n\n{bench}" if bench else "")
     )  # fmt: skip
 
 
@@ -377,6 +380,7 @@ def _write_all(
     coop_imgs = "".join(
         f"<figure>{_img(p)}<figcaption>{html.escape(p.parent.name)}</figcaption></figure>" for p in coop_figs
     )
+    bench_md, bench_html = bench_section(out / "bench", lambda d, n: stage("the bench (quick subset)", d, n))
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
@@ -386,7 +390,9 @@ def _write_all(
     )
     _write(
         out / "results.md",
-        results_markdown(summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md),
+        results_markdown(
+            summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md, bench_md
+        ),
     )
 
     def table(rows: list[str]) -> str:
@@ -448,6 +454,7 @@ costs tracking; the NN-FLC loses its attitude in the gust.</p>
 <section id="coop"><h2>Cooperative transport (beyond the thesis)</h2>{coop_html}
 {coop_imgs}
 </section>
+<section id="bench"><h2>The bench, quick subset (beyond the thesis)</h2>{bench_html}</section>
 <section id="real"><h2>Real rotors and sensors (beyond the thesis)</h2>{real_html}
 {"".join(f"<figure>{_img(p)}<figcaption>{html.escape(p.stem)}</figcaption></figure>" for p in real_figures)}
 </section>
