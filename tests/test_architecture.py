@@ -33,6 +33,7 @@ LAYERS = {
     "slung.sweep": 6,
     "slung.interop": 6,
     "slung.envs": 6,
+    "slung.bench": 6,
     "slung.interface": 7,
     "slung": 8,
 }
