@@ -130,7 +130,8 @@ def test_a_failure_never_improves_a_score():
         {"status": ("task", ["COMPLETED"] * 3 + ["CRASHED"]), "ok": ("task", [True, True, True, False]),
          "message": ("task", [""] * 4),
          **{m: ("task", [1.0, 2.0, 3.0, 0.0]) for m in bench.SCORED}},  # the crash had a small error
-        coords={"entrant": ("task", ["a"] * 4), "family": ("task", ["f"] * 4), "seed": ("task", [0, 1, 2, 3])},
+        coords={"entrant": ("task", ["a"] * 4), "family": ("task", ["f"] * 4),
+                "seed": ("task", [0, 1, 2, 3])},
     )  # fmt: skip
     s = bench.scores(ds).sel(entrant="a", family="f")
     assert float(s["success"]) == 0.75
