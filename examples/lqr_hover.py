@@ -33,7 +33,8 @@ class LQR:
         self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         want = self.x0.copy()
-        want[0:4] = ref[0:4]  # x, y, z, psi of the reference
+        want[0:3] = ref[0:3]  # x, y, z of the reference (state order: x, y, z, phi, theta, psi, ...)
+        want[5] = ref[3]  # its yaw
         return state, self.u0 - self.K @ (x - want)
 
 
