@@ -4,12 +4,15 @@ checks that keep a plan from silently misleading."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 import slung
 from conftest import transport_targets_missed, variant
-from slung.scenarios.schema import ScenarioError
+from slung.scenarios.schema import Scenario, ScenarioError
+from slung.simulation.plan_check import PLAN_MARGIN, STRETCH_STEP, plan_violation, route_swing
 from slung.simulation.run import build_reference
 from slung.trajectory.load_plan import _shape, load_path_derivatives
 from slung.trajectory.segments import C4_BREAKS
@@ -93,3 +96,49 @@ def test_a_plan_that_would_mislead_is_refused_with_one_line():
         variant("square-flc-load-plan", params={"load_attached": False})
     with pytest.raises(ScenarioError, match="plan"):
         variant("eight-flc-load", trajectory={"kind": "eight", "plan": "load"})
+
+
+def _fast_leg(check: str, plan: str = "load", leg: float = 3.0) -> Scenario:
+    """10 m in ``leg`` s with 1 kg on 2 m: far beyond the FLC's 20 deg of tilt at 3 s."""
+    z = 5.0 if plan == "load" else 7.1
+    return Scenario.from_dict({
+        "duration": 30.0, "params": {"m_L": 1.0, "L": 2.0, "load_drag": False},
+        "initial": {"position": [0.0, 0.0, 7.1]},
+        "trajectory": {"kind": "route", "start": [0.0, 0.0, z], "waypoints": [[10.0, 0.0, z]],
+                       "leg_durations": [leg], "dwells": [12.0], "t_start": 1.0, "plan": plan,
+                       "plan_check": check},
+        "controller": {"kind": "flc", "gains": FAST},
+    })  # fmt: skip
+
+
+def test_a_plan_the_vehicle_cannot_fly_is_stretched_to_the_shortest_one_it_can():
+    unchecked = slung.simulate(_fast_leg("off"))
+    alone = slung.simulate(_fast_leg("off", plan="vehicle"))
+    assert not unchecked.status.ok and not alone.status.ok  # both lose the track
+    r = slung.simulate(_fast_leg("stretch"))
+    k = r.metrics()["plan_stretch"]
+    assert r.status.ok and 1.5 < k < 4.0
+    assert r.metrics()["swing_peak"] < 0.25 * alone.metrics()["swing_peak"]
+    assert r.time[-1] == pytest.approx(30.0 + (k - 1.0) * 3.0, abs=0.01)  # the final hover kept
+    # the shortest: the same legs one step (5 %) faster are not flyable, the stretched ones are
+    faster = _fast_leg("off", leg=3.0 * (k - STRETCH_STEP))
+    assert plan_violation(faster, build_reference(faster), route_swing(_fast_leg("off"))) is not None
+    sc = Scenario.from_dict(json.loads(r.dataset.attrs["scenario"]))
+    assert sc.trajectory.leg_durations == [pytest.approx(3.0 * k)]
+
+
+def test_a_plan_that_is_not_flyable_is_refused_in_one_line_when_asked():
+    with pytest.raises(ScenarioError, match=r"not flyable \(tilt .* legs 2\.\d+ times longer are") as e:
+        slung.simulate(_fast_leg("refuse"))
+    assert "\n" not in str(e.value)
+    with pytest.raises(ScenarioError, match=r"no plan up to 4 times slower is flyable"):
+        slung.simulate(_fast_leg("stretch", leg=0.3))
+
+
+def test_the_bundled_plan_is_checked_and_flies_no_more_swing_than_its_route_allows():
+    sc = slung.scenarios.load("square-flc-load-plan")
+    r = slung.simulate(sc)
+    k = r.metrics()["plan_stretch"]
+    assert 1.0 <= k <= 1.1  # at most a little slower than asked
+    planned = np.degrees(r.metrics()["swing_qs_peak"])
+    assert planned <= PLAN_MARGIN * np.degrees(route_swing(sc)) + 1e-6

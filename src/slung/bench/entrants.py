@@ -119,8 +119,8 @@ PLAN_GAINS = {"tilt_rate_max": 2.0, "tilt_acc_max": 2.0}
 def _load_route(data: dict[str, Any]) -> dict[str, Any]:
     """The task's vehicle route as the load's route (the points a cable length and the hook
     below), flown with ``plan = "load"``."""
-    params = Params(**data.get("params", {}))
-    drop = params.L - params.hook_offset[2]
+    params = Params(**{**data.get("params", {}), **data.get("controller", {}).get("nominal", {})})
+    drop = params.L - params.hook_offset[2]  # where the controller's model hangs the load
     traj = data["trajectory"]
     if traj.get("kind") != "route" or traj.get("pickup") or traj.get("set_down"):
         return data  # the schema refuses a plan it cannot make, in one line

@@ -71,6 +71,14 @@ class _Plannable(_TrajBase):
             "load's path (C4 legs), the vehicle's reference planned from it (trajectory.load_plan)"
         ),
     )
+    plan_check: Literal["stretch", "refuse", "off"] = Field(
+        "stretch",
+        description=(
+            "plan = load: a plan the vehicle cannot fly (tilt, its rate and acceleration, thrust, "
+            "cable angle) is stretched in time until it can, refused, or flown unchecked "
+            "(simulation.plan_check)"
+        ),
+    )
 
 
 class HoldSpec(_TrajBase):

@@ -96,6 +96,7 @@ UNITS = {
     "lift_off_tension_max": "N",
     "set_down_vz": "m/s",
     "set_down_error": "m",
+    "plan_stretch": "1",
 }
 
 

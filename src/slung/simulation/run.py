@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -214,7 +215,15 @@ def prepare(
     """Validate and build everything one run needs, once (see :func:`simulate`)."""
     sc = scenario if isinstance(scenario, Scenario) else load(scenario)
     ctrl = controller if controller is not None else build_controller(sc)
-    ref = reference if reference is not None else build_reference(sc)
+    if reference is not None:
+        ref = reference
+    elif getattr(sc.trajectory, "plan", "vehicle") == "load":  # checked, stretched if it must be
+        from slung.simulation.plan_check import feasible_plan
+
+        sc, ref, k = feasible_plan(sc, build_reference)
+        ref = dataclasses.replace(ref, plan_stretch=k)
+    else:
+        ref = build_reference(sc)
     x = initial_state(sc) if x0 is None else np.array(x0, dtype=float)
     check_initial(x, sc)
     dt = sc.dt
@@ -376,7 +385,10 @@ def collect(prep: Prepared) -> Result:
     if reason:
         ds.attrs["status_message"] = f"{status.message} Here: {reason}."
     if sc.params.load_attached:
-        ds.attrs["metrics"] = json.dumps({**result.metrics(), **cable_metrics(sc, prep.state.cs, dt)})
+        m = {**result.metrics(), **cable_metrics(sc, prep.state.cs, dt)}
+        if prep.reference.load_plan is not None:
+            m["plan_stretch"] = prep.reference.plan_stretch
+        ds.attrs["metrics"] = json.dumps(m)
     return result
 
 

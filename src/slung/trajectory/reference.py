@@ -38,6 +38,8 @@ class Reference:
     dwells: tuple[tuple[float, float], ...] = field(default=())
     load_plan: Reference | None = None
     """With ``plan = "load"``: the load's planned path this (vehicle) reference was made from."""
+    plan_stretch: float = 1.0
+    """With ``plan = "load"``: how many times slower than asked its legs were made to be flyable."""
 
     def __call__(self, t: float) -> dict[str, float]:
         """The reference at time t [s], keyed by REF_NAMES."""
