@@ -23,8 +23,8 @@ def main() -> None:
     ds = bench.run(seeds=args.seeds, report=True, out=args.out)
     wall = time.perf_counter() - t0
     n = ds.sizes["task"]
-    print(f"full suite: {n} tasks, {args.seeds} seeds per family, {wall:.1f} s wall ({n / wall:.1f} tasks/s); "
-          f"target 600 s")  # fmt: skip
+    print(f"full suite: {n} tasks, {args.seeds} seeds per family, {wall:.1f} s wall "
+          f"({n / wall:.1f} tasks/s); target 600 s")  # fmt: skip
     for by in ("entrant", "family"):
         cost = ds["wall_s"].groupby(by).sum().to_series().sort_values(ascending=False)
         print(f"thread seconds by {by}: " + ", ".join(f"{k} {v:.1f}" for k, v in cost.items()))

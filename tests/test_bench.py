@@ -144,13 +144,37 @@ def test_a_users_policy_file_flies_the_env_families_and_a_bad_one_is_one_line(tm
         "import numpy as np\n"
         "def zero(obs):\n    return np.zeros(4)\n"
         "def wrong(obs):\n    return np.zeros(3)\n"
+        "def boom(obs):\n    raise RuntimeError('policy blew up')\n"
+        "def far(obs):\n    return np.full(4, 1.0)\n"
+        "class Raises:\n    def __init__(self, params):\n        pass\n"
+        "    def init(self, params):\n        return np.zeros(0)\n"
+        "    def step(self, state, t, x, ref):\n        raise RuntimeError('step exploded')\n"
     )
+    res = runner.invoke(app, ["bench", f"{tmp_path}/pol.py:Raises", "--tasks", "climb", "--seeds", "1",
+                              "--out", str(tmp_path / "r")])  # fmt: skip
+    assert (
+        res.exit_code == 0 and "1 tasks raised (status ERROR)" in res.output and "step exploded" in res.output
+    )
+    assert "| 0 |" in (tmp_path / "r" / "leaderboard.md").read_text().split("#### climb")[1].split("\n")[4]
+    far = bench.run([f"{tmp_path}/pol.py:far"], ["hover-damp"], seeds=2)
+    assert set(far["status"].values) <= {
+        "MISSED_GOAL",
+        "CRASHED",
+        "ATTITUDE_LIMIT",
+        "CABLE_LIMIT",
+        "OUT_OF_ARENA",
+    }
+    assert not far["ok"].any()  # a policy that flies away from the goal is never a success
     ds = bench.run([f"{tmp_path}/pol.py:zero", "flc-env"], ["hover-damp"], seeds=2)
     a, b = (ds.where(ds.entrant == e, drop=True) for e in ("zero", "flc-env"))
     assert np.array_equal(a["rms_error"].values, b["rms_error"].values)  # zero residual = the FLC
     assert a["ok"].all()
     for args, text in (
         ([f"{tmp_path}/pol.py:wrong", "--tasks", "hover-damp"], "shape (3,)"),
+        (
+            [f"{tmp_path}/pol.py:boom", "--tasks", "hover-damp"],
+            "the policy raised RuntimeError: policy blew up",
+        ),
         (["flx"], "did you mean 'flc'"),
         (["flc", "--tasks", "windy"], "unknown task family"),
         ([f"{tmp_path}/pol.py:nothing"], "has no 'nothing'"),

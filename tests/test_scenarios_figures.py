@@ -32,8 +32,9 @@ def test_bundled_scenario_runs(name):
         assert r.status.ok, (name, r.message)
         if sc.params.load_attached and sc.cable.model != "rod":  # the cable never pushes
             assert r.metrics()["tension_min"] >= 0.0, name
-        if r.status is slung.SimStatus.COMPLETED:
-            assert r.time[-1] == pytest.approx(sc.duration)
+        if r.status is slung.SimStatus.COMPLETED:  # to its end (a stretched plan's is later)
+            flown = json.loads(r.dataset.attrs["scenario"])["duration"]
+            assert r.time[-1] == pytest.approx(flown) and flown >= sc.duration
         else:  # a route that lands (or sets its load down) ends there
             set_down = getattr(sc.trajectory, "set_down", None)
             assert getattr(sc.trajectory, "land_duration", 0.0) > 0.0 or set_down.then == "land"

@@ -35,6 +35,8 @@ ARRIVE_DISTANCE = 0.2
 ARRIVE_SWING = math.radians(2.0)
 """... and the swing below this [rad], from then to the end."""
 METRICS = tuple(SCORED)
+GOAL_MISS = 0.5
+"""An env episode that ends this far or farther from its goal [m] is MISSED_GOAL, not a success."""
 
 
 class BenchError(ValueError):
@@ -48,13 +50,13 @@ def seed_range(seeds: int, first: int | None, report: bool) -> range:
     if report:
         first = REPORT_FIRST if first is None else first
         if first < REPORT_FIRST:
-            clash = " overlaps the tuning seeds 0-99" if first < TUNE_SEEDS else ""
+            clash = " overlaps the tuning seeds 0-99;" if first < TUNE_SEEDS else ""
             raise BenchError(f"--first {first}:{clash} reported scores use seeds from {REPORT_FIRST} on")
         return range(first, first + seeds)
     first = 0 if first is None else first
     if first < 0 or first + seeds > TUNE_SEEDS:
         raise BenchError(
-            f"seeds {first}..{first + seeds - 1}: tuning uses seeds 0-{TUNE_SEEDS - 1}; "
+            f"seeds {first}-{first + seeds - 1}: tuning uses seeds 0-{TUNE_SEEDS - 1}; "
             f"ask for --report to fly seeds from {REPORT_FIRST} on"
         )
     return range(first, first + seeds)
@@ -115,7 +117,7 @@ def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
         sc = Scenario.from_dict(entrant.scenario(data), source=entrant.name)
         ctrl = entrant.controller(sc) if entrant.controller is not None else None
         r = simulate(sc, controller=ctrl)
-    except (ScenarioError, ValueError) as exc:
+    except ScenarioError as exc:  # the schema's one-line reason (e.g. a plan it cannot fly)
         return {"status": "REFUSED", "ok": False, "message": str(exc).splitlines()[0]}
     m = r.metrics()
     out = {"status": r.status.name, "ok": bool(r.status.ok), "message": r.message}
@@ -144,14 +146,21 @@ def _episode(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
             status = info["status"].name
     e, s, t = np.array(err), np.array(swing), np.array(times)
     late = t >= t[-1] - 3.0
+    if status == "COMPLETED" and e[-1] >= GOAL_MISS:
+        status = "MISSED_GOAL"
     near = (e < ARRIVE_DISTANCE) & (s < ARRIVE_SWING)
     away = np.flatnonzero(~near)
     arrival = math.inf if not near[-1] else (float(t[away[-1] + 1]) if away.size else 0.0)
     ok = status == "COMPLETED"
+    why = (
+        f"{e[-1]:.2f} m from the goal at the end"
+        if status == "MISSED_GOAL"
+        else f"ended at t = {t[-1]:.2f} s"
+    )
     return {
         "status": status,
         "ok": ok,
-        "message": "" if ok else f"episode ended at t = {t[-1]:.2f} s",
+        "message": "" if ok else f"episode {why}",
         "rms_error": float(np.sqrt(np.mean(e**2))),
         "excess_swing_rms": math.nan,
         "swing_peak_ratio": math.nan,
@@ -183,7 +192,12 @@ def _check_policies(entrants: list[Entrant], families: list[str]) -> None:
         from slung.envs.env import SlungLoadEnv
 
         obs, _ = SlungLoadEnv(action=e.action).reset(seed=0)
-        _action(e, obs)
+        try:
+            _action(e, obs)
+        except BenchError:
+            raise
+        except Exception as exc:  # a user's policy that raises: one line before anything flies
+            raise BenchError(f"entrant {e.name}: the policy raised {type(exc).__name__}: {exc}") from None
 
 
 def run(

@@ -34,18 +34,20 @@ def _stats(values: np.ndarray) -> tuple[float, float, float]:
 
 
 def scores(ds: xr.Dataset) -> xr.Dataset:
-    """An (entrant, family) dataset: ``n``, ``success``, ``refused`` and ``<metric>_{median,
+    """An (entrant, family) dataset: ``n``, ``success``, ``refused``, ``errors`` (tasks whose
+    controller or policy raised: status ERROR, the exception in the task's message) and ``<metric>_{median,
     p90, worst}`` (SI units; NaN where the metric does not exist for that family)."""
     entrants = list(dict.fromkeys(ds["entrant"].values.tolist()))
     families = list(dict.fromkeys(ds["family"].values.tolist()))
     shape = (len(entrants), len(families))
-    out = {k: np.full(shape, np.nan) for k in ("n", "success", "refused")}
+    out = {k: np.full(shape, np.nan) for k in ("n", "success", "refused", "errors")}
     for m in SCORED:
         for s in ("median", "p90", "worst"):
             out[f"{m}_{s}"] = np.full(shape, np.nan)
     ent, fam = ds["entrant"].values, ds["family"].values
     ok = ds["ok"].values.astype(bool)
     refused = ds["status"].values == "REFUSED"
+    raised = ds["status"].values == "ERROR"
     for i, e in enumerate(entrants):
         for j, f in enumerate(families):
             sel = (ent == e) & (fam == f)
@@ -55,6 +57,7 @@ def scores(ds: xr.Dataset) -> xr.Dataset:
             out["n"][i, j] = n
             out["success"][i, j] = ok[sel].mean()
             out["refused"][i, j] = refused[sel].sum()
+            out["errors"][i, j] = raised[sel].sum()
             for m in SCORED:
                 v = ds[m].values[sel].astype(float)
                 if np.all(np.isnan(v[ok[sel]])) and ok[sel].any():
@@ -106,7 +109,7 @@ def leaderboard(sc: xr.Dataset) -> str:
             entered, key=lambda i: (-sc["success"].values[i, j], _key(sc["rms_error_median"].values[i, j]))
         )
         lines += ["", f"#### {f}", ""]
-        head = ["entrant", "tasks", "success %", "refused"]
+        head = ["entrant", "tasks", "success %", "refused", "raised"]
         cols = []
         for m, (label, unit, factor) in SCORED.items():
             if np.all(np.isnan(sc[f"{m}_median"].values[entered, j])):
@@ -122,6 +125,7 @@ def leaderboard(sc: xr.Dataset) -> str:
                 f"{sc['n'].values[i, j]:.0f}",
                 f"{100 * sc['success'].values[i, j]:.0f}",
                 f"{sc['refused'].values[i, j]:.0f}",
+                f"{sc['errors'].values[i, j]:.0f}",
             ]
             for m, factor, digits in cols:
                 row += [_fmt(sc[f"{m}_{s}"].values[i, j], factor, digits) for s in ("median", "p90", "worst")]

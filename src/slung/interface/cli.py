@@ -430,9 +430,16 @@ def bench(
         _fail_interrupted("nothing was written")
         return
     typer.echo(leaderboard(scores(ds)).split("\n#### ")[0].rstrip())
+    raised = [i for i, s in enumerate(ds["status"].values) if s == "ERROR"]
+    if raised:
+        i = raised[0]
+        typer.echo(
+            f"{len(raised)} tasks raised (status ERROR), e.g. {ds['entrant'].values[i]} on "
+            f"{ds['family'].values[i]} seed {int(ds['seed'].values[i])}: {ds['message'].values[i]}"
+        )
     typer.echo(
         f"{ds.sizes['task']} tasks in {time.perf_counter() - t0:.1f} s; "
-        f"{out}/leaderboard.md, {out}/index.html"
+        f"{out}/leaderboard.md, {out}/index.html, {out}/bench.nc, {out}/scores.nc"
     )
 
 
