@@ -191,3 +191,22 @@ def test_the_lqr_entrant_is_designed_in_python_control_and_holds_a_climb():
     ds = bench.run(["lqr"], ["climb"], seeds=2)
     assert ds["ok"].all(), ds["message"].values
     assert float(ds["rms_error"].max()) < 0.5
+
+
+def test_entrants_needing_a_missing_extra_are_left_out_or_refused_and_the_quick_subset_needs_none(
+    monkeypatch,
+):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "control" else real(name, *a)
+    )
+    assert bench.ENTRANTS["lqr"].missing() == "pip install 'slung[control]'"
+    ds = bench.run(None, ["climb"], seeds=1)
+    assert "lqr" not in set(ds["entrant"].values) and "flc" in set(ds["entrant"].values)
+    with pytest.raises(
+        bench.BenchError, match=r"lqr needs an optional extra: pip install 'slung\[control\]'"
+    ):
+        bench.run(["lqr"], ["climb"], seeds=1)
+    assert all(bench.ENTRANTS[e].needs is None for e in bench.QUICK["entrants"])

@@ -54,6 +54,19 @@ class Entrant:
     policy: Callable[[np.ndarray], Any] | None = None
     action: str = "residual"
     families: tuple[str, ...] | None = None
+    needs: str | None = None
+    """The optional extra it needs (``control``, ``gym``), or None."""
+
+    def missing(self) -> str | None:
+        """``pip install 'slung[extra]'`` when the extra it needs is not installed, else None."""
+        if self.needs is None:
+            return None
+        module = {"control": "control", "gym": "gymnasium"}[self.needs]
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):
+            found = False
+        return None if found else f"pip install 'slung[{self.needs}]'"
 
     def enters(self, family: str, env: bool) -> bool:
         if self.families is not None:
@@ -194,6 +207,7 @@ ENTRANTS: dict[str, Entrant] = {
             "an LQR on the hover linearization, designed with python-control (200 Hz)",
             _with(_flc, control_period=0.005),
             controller=_lqr,
+            needs="control",
         ),
         Entrant(
             "ftc",
@@ -207,7 +221,7 @@ ENTRANTS: dict[str, Entrant] = {
             _controller("relaxed", detection_delay=0.1),
             families=("rotor-failure",),
         ),
-        Entrant("flc-env", "the FLC through the env (zero residual)", policy=_zero_residual),
+        Entrant("flc-env", "the FLC through the env (zero residual)", policy=_zero_residual, needs="gym"),
     )
 }
 """The built-in entrants, by name."""
@@ -233,7 +247,9 @@ def policy_entrant(
 
     if action not in ACTIONS:
         raise EntrantError(f"entrant {name}: action mode {action!r} is not one of {', '.join(ACTIONS)}")
-    return Entrant(name, description or f"user policy {name} ({action})", policy=policy, action=action)
+    return Entrant(
+        name, description or f"user policy {name} ({action})", policy=policy, action=action, needs="gym"
+    )
 
 
 def _import(ref: str) -> Any:

@@ -75,8 +75,8 @@ def _families(tasks: Sequence[str] | None) -> list[str]:
 
 
 def _entrants(entrants: Sequence[str | Entrant] | None, action: str | None) -> list[Entrant]:
-    if not entrants:
-        return list(ENTRANTS.values())
+    if not entrants:  # every built-in whose optional extra is installed
+        return [e for e in ENTRANTS.values() if e.missing() is None]
     out = []
     for e in entrants:
         if isinstance(e, str) and ":" not in e and e not in ENTRANTS:
@@ -87,6 +87,9 @@ def _entrants(entrants: Sequence[str | Entrant] | None, action: str | None) -> l
             out.append(resolve(e, action))
         except EntrantError as exc:
             raise BenchError(str(exc)) from None
+    for e in out:
+        if e.missing() is not None:
+            raise BenchError(f"entrant {e.name} needs an optional extra: {e.missing()}")
     names = [e.name for e in out]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
@@ -301,7 +304,9 @@ def load_bench(out: str | Path) -> xr.Dataset:
 
 
 QUICK = {
-    "tasks": ("transport", "yaw", "wind", "turbulence", "uncertainty", "rotor-failure", "real", "hover-damp"),
+    "tasks": ("transport", "yaw", "wind", "turbulence", "uncertainty", "rotor-failure", "real"),
     "seeds": 3,
+    "entrants": tuple(name for name, e in ENTRANTS.items() if e.needs is None),
 }
-"""The quick subset ``slung reproduce`` runs on the report seeds (every built-in entrant)."""
+"""The quick subset ``slung reproduce`` runs on the report seeds: the built-ins that need no
+optional extra (so that its numbers are the same whatever is installed)."""

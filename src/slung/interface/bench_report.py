@@ -10,7 +10,8 @@ __all__ = ["BENCH_INTRO", "bench_section"]
 
 BENCH_INTRO = (
     "`slung bench` (docs/bench.md) flies every built-in entrant on tasks drawn by seed from fixed "
-    "families; here its quick subset on report seeds (the full suite: `slung bench --report`). "
+    "families; here its quick subset on report seeds, without the entrants that need an optional "
+    "extra (the LQR, the env's policies; the full suite: `slung bench --report`). "
     "Success: status ok (COMPLETED or DELIVERED: in limits, on track, not saturated). Each cell: "
     "success % / median RMS 3D position error to the reference [m], a failed task counting as +inf."
 )
@@ -20,7 +21,7 @@ def bench_section(out: Path, progress: Callable[[int, int], None]) -> tuple[str,
     """The bench's quick subset: (markdown, HTML) of its summary leaderboard; its files in ``out``."""
     from slung.bench import QUICK, leaderboard, run, scores
 
-    ds = run(tasks=QUICK["tasks"], seeds=QUICK["seeds"], report=True, out=out, progress=progress)
+    ds = run(QUICK["entrants"], QUICK["tasks"], seeds=QUICK["seeds"], report=True, out=out, progress=progress)
     board = leaderboard(scores(ds)).split("\n#### ")[0].rstrip()
     html_table = (out / "index.html").read_text().split("<h3>", 1)[0].split("<h1>slung bench</h1>", 1)[1]
     link = '<p><a href="bench/index.html">every family\'s table and figures</a></p>'
