@@ -167,3 +167,20 @@ def test_wind_gains_hold_the_square_in_moderate_turbulence_and_the_thesis_gains_
     assert thesis.status is slung.SimStatus.TRACKING_LOST and mt["max_error"] > 5.0
     assert antiswing.status is slung.SimStatus.COMPLETED
     assert ma["excess_swing_rms"] > 0.9 * m["excess_swing_rms"]  # no real cut in the wind
+
+
+def test_the_wind_authority_map_holds_the_closed_form_tilt_and_ends_inside_its_boundary():
+    from slung.analysis.wind_authority import authority_limit, authority_map, steady_tilt
+
+    ds = authority_map(speeds=(4.0, 10.0), areas=(0.1, 0.4))
+    p = slung.Params(m_L=1.0, L=2.0, S_L=0.4)
+    tilt, thrust = steady_tilt(p, 4.0)
+    assert bool(ds["ok"].sel(speed=4.0, area=0.4))
+    assert float(ds["tilt"].sel(speed=4.0, area=0.4)) == pytest.approx(tilt, abs=math.radians(0.3))
+    assert thrust < 4 * p.thrust_max
+    limit = authority_limit(slung.Params(m_L=1.0, L=2.0), [4.0, 10.0])
+    assert limit[0] > 0.4 and 0.1 < limit[1] < 0.4
+    assert not bool(ds["ok"].sel(speed=10.0, area=0.4))  # beyond the closed-form boundary: lost
+    # at the boundary itself the steady tilt is tilt_max
+    p10 = slung.Params(m_L=1.0, L=2.0, S_L=float(limit[1]))
+    assert steady_tilt(p10, 10.0)[0] == pytest.approx(0.6981, abs=1e-9)

@@ -29,6 +29,7 @@ from slung.interface.plots import (
 from slung.interface.real_sensing import real_section
 from slung.interface.report_animations import Animations
 from slung.interface.robustness import ROBUSTNESS_SWEEPS, robustness_tables, run_robustness
+from slung.interface.wind_report import authority_section
 from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
 from slung.simulation.metrics import UNITS, format_metrics
 from slung.simulation.result import Result
@@ -207,6 +208,7 @@ def results_markdown(
     cable: str | None = None,
     coop: str | None = None,
     bench: str | None = None,
+    authority: str | None = None,
 ) -> str:
     """docs/results.md: the summary tables of ``slung reproduce``, one row per scenario."""
     head = "| scenario | " + " | ".join(h for _, h, _ in SUMMARY_COLUMNS) + " |\n"
@@ -241,6 +243,7 @@ def results_markdown(
         + (f"\n## Slack cables\n\n{cable}" if cable else "")
         + (f"\n## Cooperative transport\n\n{coop}" if coop else "")
         + (f"\n## The bench (quick subset)\n\n{bench}" if bench else "")
+        + (f"\n## Wind authority\n\n{authority}" if authority else "")
     )  # fmt: skip
 
 
@@ -381,6 +384,9 @@ def _write_all(
         f"<figure>{_img(p)}<figcaption>{html.escape(p.parent.name)}</figcaption></figure>" for p in coop_figs
     )
     bench_md, bench_html = bench_section(out / "bench", lambda d, n: stage("the bench (quick subset)", d, n))
+    auth_md, auth_html, auth_fig = authority_section(
+        out / "wind-authority", lambda d, n: stage("wind authority", d, n)
+    )
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
@@ -391,7 +397,7 @@ def _write_all(
     _write(
         out / "results.md",
         results_markdown(
-            summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md, bench_md
+            summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md, bench_md, auth_md
         ),
     )
 
@@ -409,6 +415,10 @@ def _write_all(
     if anims is not None:
         anims.wait(lambda done, total: stage("animations (GIF)", done, total))
         anim_html = anims.html()
+    auth_block = (
+        f"<h3>Wind authority</h3>{auth_html}<figure>{_img(auth_fig)}"
+        "<figcaption>where authority ends</figcaption></figure>"
+    )
     nn_caption = "learned output against the model error: the full network, each case on the square"
     departures = "".join(f"<li>{html.escape(d)}</li>" for d in DEPARTURES)
     doc = f"""<!doctype html><html><head><meta charset="utf-8"><title>slung — thesis reproduction</title>
@@ -442,7 +452,8 @@ position in a steady wind. Model, sources, equations and tests: docs/wind.md.</p
 the FLC's wind gains (a stiffer outer loop with integral action and room to tilt) hold it; the
 anti-swing does not cut the swing there (the swing is mostly the load trailing in the wind) and
 costs tracking; the NN-FLC loses its attitude in the gust.</p>
-{table(disturbed)}</section>
+{table(disturbed)}
+{auth_block}</section>
 {"".join(wind_sections)}
 <section id="robustness"><h2>Robustness (beyond the thesis): the anti-swing methods</h2>
 <p>{html.escape(ROBUSTNESS_INTRO)}</p>{"".join(rob_html)}
