@@ -4,6 +4,7 @@ lower than the FLC, a task's numbers are simulate's, bad input is one line."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -210,3 +211,21 @@ def test_entrants_needing_a_missing_extra_are_left_out_or_refused_and_the_quick_
     ):
         bench.run(["lqr"], ["climb"], seeds=1)
     assert all(bench.ENTRANTS[e].needs is None for e in bench.QUICK["entrants"])
+
+
+def test_the_learning_baseline_trains_and_is_scored_as_a_policy(tmp_path, monkeypatch):
+    pytest.importorskip("stable_baselines3")
+    import importlib.util
+    import sys
+
+    script = Path(__file__).parents[1] / "examples" / "train_residual_ppo.py"
+    spec = importlib.util.spec_from_file_location("train_residual_ppo", script)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["train_residual_ppo"] = mod
+    spec.loader.exec_module(mod)
+    mod.train(0.05, str(tmp_path / "ppo.zip"))
+    act = mod.policy_of(str(tmp_path / "ppo.zip"))
+    a = np.asarray(act(np.zeros(20, dtype=np.float32)))
+    assert a.shape == (4,) and np.all(np.abs(a) <= 1.0 + 1e-6)
+    board = mod.score(str(tmp_path / "ppo.zip"), seeds=1)
+    assert "| ppo-residual |" in board and "| flc-env |" in board

@@ -215,10 +215,11 @@ def run(
     progress: Callable[[int, int], None] | None = None,
 ) -> xr.Dataset:
     """Fly ``entrants`` (built-in names, ``module:name``, :class:`Entrant`; default: every
-    built-in) on ``seeds`` tasks of each family in ``tasks`` (default: all) and return the
-    dataset (dimension ``task``: coordinates entrant, family, seed; status, ok, message, the
-    scored metrics in SI units). ``report``: seeds from 1000 on (else the tuning seeds 0-99).
-    ``out``: also write bench.nc, leaderboard.md and index.html there."""
+    built-in whose optional extra is installed) on ``seeds`` tasks of each family in ``tasks``
+    (default: all) and return the dataset (dimension ``task``: coordinates entrant, family,
+    seed; status, ok, message, the scored metrics in SI units). ``report``: seeds from 1000 on
+    (else the tuning seeds 0-99). ``out``: also write bench.nc, scores.nc, leaderboard.md and
+    index.html there."""
     fams = _families(tasks)
     ents = _entrants(entrants, action)
     seed_list = seed_range(seeds, first, report)
