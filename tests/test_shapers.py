@@ -19,10 +19,12 @@ from slung.simulation.swing_mode import fit_swing_mode
 
 
 @pytest.mark.parametrize(
-    ("method", "lo", "hi"), [("zv", 0.968, 1.032), ("zvd", 0.856, 1.143), ("ei", 0.800, 1.200)]
+    ("method", "lo", "hi"),
+    [("zv", 0.968, 1.032), ("zvd", 0.856, 1.143), ("zvdd", 0.760, 1.240), ("ei", 0.800, 1.200)],
 )
 def test_each_shaper_leaves_under_5_percent_over_its_frequency_band(method, lo, hi):
-    """At 5 % residual: about +-3 % (ZV), +-14 % (ZVD), +-20 % (EI) of the frequency (zeta = 0)."""
+    """At 5 % residual: about +-3 % (ZV), +-14 % (ZVD), +-24 % (ZVDD: |cos(pi r / 2)|^3 <= 0.05), +-20 % (EI)
+    of the frequency (zeta = 0)."""
     t, a = impulses(method, 2.5, 0.0)
     assert a.sum() == pytest.approx(1.0) and np.all(a > 0)
     w = 2.0 * math.pi / 2.5
@@ -36,11 +38,12 @@ def test_each_shaper_leaves_under_5_percent_over_its_frequency_band(method, lo, 
 
 
 def test_damped_shapers_cancel_the_damped_mode():
-    for method in ("zv", "zvd"):
+    for method in ("zv", "zvd", "zvdd"):
         t, a = impulses(method, 2.5, 0.17)
         w_n = 2.0 * math.pi / 2.5 / math.sqrt(1.0 - 0.17**2)
         assert residual_vibration(t, a, w_n, 0.17)[0] < 1e-12
-        assert residual_vibration(t, a, w_n, 0.0)[0] > 0.05  # tuned without the damping it would not
+        # tuned without the damping it would not (ZVDD, robust to it, still leaves 1.9 %)
+        assert residual_vibration(t, a, w_n, 0.0)[0] > (0.015 if method == "zvdd" else 0.05)
 
 
 def test_the_identified_mode_is_the_swing_the_runs_show():

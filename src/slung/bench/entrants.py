@@ -194,6 +194,11 @@ ENTRANTS: dict[str, Entrant] = {
             "flc-zvd", "the FLC with a ZVD shaper", _with(_flc, antiswing={"enabled": True, "method": "zvd"})
         ),
         Entrant(
+            "flc-zvdd",
+            "the FLC with a ZVDD shaper",
+            _with(_flc, antiswing={"enabled": True, "method": "zvdd"}),
+        ),
+        Entrant(
             "flc-ei", "the FLC with an EI shaper", _with(_flc, antiswing={"enabled": True, "method": "ei"})
         ),
         Entrant(

@@ -48,9 +48,9 @@ __all__ = [
 ]
 
 METHODS = ("tdf", *SHAPERS)
-"""tdf: the delayed feedback; zv, zvd, ei: input shapers of the reference."""
+"""tdf: the delayed feedback; zv, zvd, zvdd, ei: input shapers of the reference."""
 
-MAX_IMPULSES = 3
+MAX_IMPULSES = 4
 """The most impulses a shaper has (EI, ZVD: 3)."""
 
 # parameter layout: on, TDF gains and delays; then the method (0: TDF, 1: a shaper), the
@@ -95,8 +95,8 @@ class AntiSwingSpec(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     enabled: bool = Field(False, description="apply the anti-swing")
-    method: Literal["tdf", "zv", "zvd", "ei"] = Field(
-        "tdf", description="tdf: delayed feedback; zv, zvd, ei: an input shaper of the reference"
+    method: Literal["tdf", "zv", "zvd", "zvdd", "ei"] = Field(
+        "tdf", description="tdf: delayed feedback; zv, zvd, zvdd, ei: an input shaper of the reference"
     )
     period: float | None = Field(
         None, gt=0, description="shapers: damped period of the swing mode [s] (default: identified)"

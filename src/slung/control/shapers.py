@@ -1,10 +1,12 @@
-"""Input shapers for the reference (ZV, ZVD, EI): impulse sequences convolved with the route,
+"""Input shapers for the reference (ZV, ZVD, ZVDD, EI): impulse sequences convolved with the route,
 r_s(t) = sum_i A_i r(t - t_i), which cancel the residual swing of a mode of damped period T_d
 and damping ratio zeta (Singer & Seering 1990; Singhose et al. 1997 for EI).
 
 With K = exp(-zeta pi / sqrt(1 - zeta^2)) and impulses every half damped period:
 ZV  A = (1, K) / (1 + K),                    t = (0, T_d / 2)
 ZVD A = (1, 2K, K^2) / (1 + K)^2,            t = (0, T_d / 2, T_d)
+ZVDD A = (1, 3K, 3K^2, K^3) / (1 + K)^3,     t = (0, T_d / 2, T_d, 3 T_d / 2)   (one more
+    derivative of the residual zero at the mode: a wider band, half a period longer)
 EI  A = ((1+V)/4, (1-V)/2 K, (1+V)/4 K^2)/S,  t = (0, T_d / 2, T_d)   (V: the tolerated residual)
 The EI form is exact for zeta = 0 (it leaves V at the modelled frequency and a hump there, zero
 residual either side) and, weighted by K like ZVD, keeps V at the modelled frequency for any zeta.
@@ -18,7 +20,7 @@ import numpy as np
 
 __all__ = ["SHAPERS", "impulses", "residual_vibration"]
 
-SHAPERS = ("zv", "zvd", "ei")
+SHAPERS = ("zv", "zvd", "zvdd", "ei")
 
 
 def impulses(method: str, period: float, zeta: float, v_tol: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
@@ -34,6 +36,8 @@ def impulses(method: str, period: float, zeta: float, v_tol: float = 0.05) -> tu
         a = np.array([1.0, K])
     elif method == "zvd":
         a = np.array([1.0, 2.0 * K, K * K])
+    elif method == "zvdd":
+        a = np.array([1.0, 3.0 * K, 3.0 * K * K, K**3])
     elif method == "ei":
         a = np.array([(1.0 + v_tol) / 4.0, (1.0 - v_tol) / 2.0 * K, (1.0 + v_tol) / 4.0 * K * K])
     else:

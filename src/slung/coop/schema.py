@@ -184,7 +184,7 @@ class CoopScenario(BaseModel):
     limits: CoopLimits = Field(default_factory=CoopLimits)
     antiswing: AntiSwingSpec = Field(
         default_factory=AntiSwingSpec,
-        description="an input shaper (zv, zvd, ei) of the payload's reference (mode: the pendulum's)",
+        description="an input shaper (zv, zvd, zvdd, ei) of the payload's reference (mode: the pendulum's)",
     )
     restitution: float = Field(0.0, ge=0, le=1, description="e of a cable's snap")
     title: str = Field("", description="the report's heading")
@@ -193,7 +193,7 @@ class CoopScenario(BaseModel):
     def _check(self) -> CoopScenario:
         n = len(self.vehicles)
         if self.antiswing.enabled and not self.antiswing.shaper:
-            raise ValueError("antiswing.method: a shaper of the payload's reference (zv, zvd, ei) here")
+            raise ValueError("antiswing.method: a shaper of the payload's reference (zv, zvd, zvdd, ei) here")
         if not 1 <= n <= MAX_VEHICLES:
             raise ValueError(f"vehicles: {n} given, 1 to {MAX_VEHICLES} allowed")
         m = sum(len(v.cables) for v in self.vehicles)
