@@ -21,6 +21,7 @@ import numpy as np
 import xarray as xr
 
 from slung._threads import thread_map
+from slung.control.flc import WIND_GAINS
 from slung.params import Params
 
 __all__ = ["AREAS", "SPEEDS", "authority_figure", "authority_limit", "authority_map", "steady_tilt"]
@@ -29,15 +30,6 @@ SPEEDS = (0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0)
 """Mean wind speeds of the map [m/s]."""
 AREAS = (0.0, 0.1, 0.2, 0.4, 0.8, 1.6)
 """Load drag areas of the map [m^2]."""
-WIND_GAINS = {
-    "Kp_o": 4.0,
-    "Kd_o": 4.0,
-    "Ki": 1.5,
-    "tilt_max": 0.6981,
-    "tilt_rate_max": 2.0,
-    "tilt_acc_max": 2.0,
-}
-"""The FLC's wind gains (docs/wind.md)."""
 
 
 def steady_tilt(params: Params, speed: float) -> tuple[float, float]:

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from slung.bench.families import FAMILIES
+from slung.control.flc import WIND_GAINS
 from slung.params import Params
 from slung.scenarios.schema import Scenario
 
@@ -112,17 +113,6 @@ def _with(
         return data
 
     return apply
-
-
-WIND_GAINS = {
-    "Kp_o": 4.0,
-    "Kd_o": 4.0,
-    "Ki": 1.5,
-    "tilt_max": 0.6981,
-    "tilt_rate_max": 2.0,
-    "tilt_acc_max": 2.0,
-}
-"""The FLC's wind gains (docs/wind.md)."""
 
 
 PLAN_GAINS = {"tilt_rate_max": 2.0, "tilt_acc_max": 2.0}

@@ -55,6 +55,7 @@ from slung.trajectory.segments import (
 )
 
 __all__ = [
+    "WIND_GAINS",
     "FLCController",
     "FLCGains",
     "FLCSpec",
@@ -146,6 +147,18 @@ S_TPREV = FLC_STATE.at("T_prev")
 S_PSIF, S_DPSIF = FLC_STATE.at("psi_f", "dpsi_f")
 S_IX, S_IY, S_IZ = FLC_STATE.at("int_x", "int_y", "int_z")
 NS_FLC = FLC_STATE.size
+
+
+WIND_GAINS = {
+    "Kp_o": 4.0,
+    "Kd_o": 4.0,
+    "Ki": 1.5,
+    "tilt_max": 0.6981,
+    "tilt_rate_max": 2.0,
+    "tilt_acc_max": 2.0,
+}
+"""The FLC's wind gains (docs/wind.md): a stiffer outer loop with integral action, room to
+tilt (40 deg) and a command filter as fast as the rotors' roll/pitch torque allows."""
 
 
 class FLCGains(BaseModel):
