@@ -5,37 +5,11 @@ from __future__ import annotations
 
 import math
 
-import control as ct
 import numpy as np
 
 import slung
-from slung.interop.control import hover_linearization, hover_state
-from slung.plant import hover_input
+from slung.bench.lqr import LQRController  # u = u_hover - K (x - x_ref), K from control.lqr
 from slung.scenarios.schema import Scenario, load
-
-
-class LQR:
-    """u = u_hover - K (x - x_ref), K from control.lqr on the hover linearization."""
-
-    def __init__(self, params: slung.Params) -> None:
-        lin = hover_linearization(params)
-        # weights: position 1 /m^2, yaw 1, load angles 10 /rad^2, the rest small; inputs by their size
-        q = np.array([1, 1, 1, 0.1, 0.1, 1, 10, 10, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.1, 0.1])
-        r = np.array([0.01, 1.0, 1.0, 1.0])
-        self.K, _, _ = ct.lqr(lin.A, lin.B, np.diag(q), np.diag(r))
-        self.u0 = hover_input(params)
-        self.x0 = hover_state(params, 0.0)
-
-    def init(self, params: slung.Params) -> np.ndarray:
-        return np.zeros(0)
-
-    def step(
-        self, state: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        want = self.x0.copy()
-        want[0:3] = ref[0:3]  # x, y, z of the reference (state order: x, y, z, phi, theta, psi, ...)
-        want[5] = ref[3]  # its yaw
-        return state, self.u0 - self.K @ (x - want)
 
 
 def compare(duration: float = 20.0) -> dict[str, dict[str, float]]:
@@ -45,7 +19,7 @@ def compare(duration: float = 20.0) -> dict[str, dict[str, float]]:
     data["initial"].update(position=(0.5, 0.0, 5.0), load_angles=(0.2, 0.0))
     sc = Scenario.from_dict(data)
     out = {}
-    for name, controller in (("LQR", LQR(sc.params)), ("FLC", None)):
+    for name, controller in (("LQR", LQRController(sc.params)), ("FLC", None)):
         scenario = sc if controller else Scenario.from_dict({**data, "controller": {"kind": "flc"}})
         r = slung.simulate(scenario, controller=controller)
         late = r.time > duration - 5.0

@@ -12,7 +12,7 @@ import xarray as xr
 
 from slung.bench.score import leaderboard
 
-__all__ = ["figures", "html_page"]
+__all__ = ["figures", "html_page", "tables_html"]
 
 
 def _png(fig: object) -> str:
@@ -77,7 +77,7 @@ def figures(ds: xr.Dataset, sc: xr.Dataset) -> list[tuple[str, str]]:
     return out
 
 
-def _table(md: str) -> str:
+def tables_html(md: str) -> str:
     """The leaderboard's markdown turned into HTML (its tables, headings and paragraphs)."""
     parts, rows = [], []
 
@@ -114,5 +114,5 @@ def html_page(ds: xr.Dataset, sc: xr.Dataset) -> str:
         "<!doctype html><html><head><meta charset='utf-8'><title>slung bench</title><style>"
         "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:12px}"
         "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}</style></head><body>"
-        f"<h1>slung bench</h1>{_table(leaderboard(sc))}<h2>Figures</h2>{figs}</body></html>\n"
+        f"<h1>slung bench</h1>{tables_html(leaderboard(sc))}<h2>Figures</h2>{figs}</body></html>\n"
     )

@@ -107,10 +107,16 @@ def _arrival(r: Any) -> float:
     goal = np.array([float(np.asarray(r[k])[-1]) for k in ("x_ref", "y_ref", "z_ref")])
     near = np.linalg.norm(pos - goal, axis=1) < ARRIVE_DISTANCE
     near &= swing_angle(np.asarray(r["phiL"]), np.asarray(r["thetaL"])) < ARRIVE_SWING
+    return _settled_from(t, near, float(t[0]))
+
+
+def _settled_from(t: np.ndarray, near: np.ndarray, start: float) -> float:
+    """The first time from which ``near`` holds to the end (``start`` if always; inf if not at
+    the end) [s]."""
     if not near[-1]:
         return math.inf
     away = np.flatnonzero(~near)
-    return float(t[away[-1] + 1]) if away.size else float(t[0])
+    return float(t[away[-1] + 1]) if away.size else start
 
 
 def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
@@ -151,9 +157,7 @@ def _episode(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
     late = t >= t[-1] - 3.0
     if status == "COMPLETED" and e[-1] >= GOAL_MISS:
         status = "MISSED_GOAL"
-    near = (e < ARRIVE_DISTANCE) & (s < ARRIVE_SWING)
-    away = np.flatnonzero(~near)
-    arrival = math.inf if not near[-1] else (float(t[away[-1] + 1]) if away.size else 0.0)
+    arrival = _settled_from(t, (e < ARRIVE_DISTANCE) & (s < ARRIVE_SWING), 0.0)
     ok = status == "COMPLETED"
     why = (
         f"{e[-1]:.2f} m from the goal at the end"

@@ -20,9 +20,10 @@ BENCH_INTRO = (
 def bench_section(out: Path, progress: Callable[[int, int], None]) -> tuple[str, str]:
     """The bench's quick subset: (markdown, HTML) of its summary leaderboard; its files in ``out``."""
     from slung.bench import QUICK, leaderboard, run, scores
+    from slung.bench.page import tables_html
 
     ds = run(QUICK["entrants"], QUICK["tasks"], seeds=QUICK["seeds"], report=True, out=out, progress=progress)
     board = leaderboard(scores(ds)).split("\n#### ")[0].rstrip()
-    html_table = (out / "index.html").read_text().split("<h3>", 1)[0].split("<h1>slung bench</h1>", 1)[1]
+    html_table = tables_html(board)
     link = '<p><a href="bench/index.html">every family\'s table and figures</a></p>'
     return f"{BENCH_INTRO}\n\n{board}\n", f"<p>{html.escape(BENCH_INTRO)}</p>{html_table}{link}"

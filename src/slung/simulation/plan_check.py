@@ -60,7 +60,6 @@ def _limits(sc: Scenario) -> dict[str, float]:
     return {
         "tilt": getattr(g, "tilt_max", math.radians(20.0)),
         "tilt rate": getattr(g, "tilt_rate_max", 2.0),
-        "tilt acceleration": getattr(g, "tilt_acc_max", 2.0),
         "thrust": 4.0 * p.thrust_max,
         "cable angle": sc.limits.cable_max,
     }
@@ -87,7 +86,8 @@ def plan_violation(sc: Scenario, ref: Reference, floor: float | None = None) -> 
     rate = np.linalg.norm(rate_v, axis=1)
     jump = np.zeros_like(rate)
     jump[1:-1] = np.linalg.norm(rate_v[2:] - rate_v[:-2], axis=1)
-    lag = jump**2 / (2.0 * _limits(sc)["tilt acceleration"])
+    tilt_acc_max = getattr(getattr(sc.controller, "gains", None), "tilt_acc_max", 2.0)
+    lag = jump**2 / (2.0 * tilt_acc_max)
     load = ref.load_plan.sample(t) if ref.load_plan is not None else rows
     drag = 0.5 * p.rho * p.S_L if p.load_drag else 0.0
     v_L = load[:, 4:7]
@@ -115,7 +115,6 @@ def plan_violation(sc: Scenario, ref: Reference, floor: float | None = None) -> 
         "filter lag": TILT_LAG / PLAN_MARGIN,
         "swing over the route's own": max(floor, 1e-3),  # with the margin: below the route's own
     }
-    del limits["tilt acceleration"]
     for name, limit in limits.items():
         i = int(np.argmax(values[name]))
         if values[name][i] > PLAN_MARGIN * limit:
