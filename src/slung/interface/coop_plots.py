@@ -17,6 +17,8 @@ def save_coop_figures(result, out: Path, tensions: bool = True) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from slung.interface.plots import save_png
+
     ds = result.data
     out.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(6, 6))
@@ -30,8 +32,7 @@ def save_coop_figures(result, out: Path, tensions: bool = True) -> list[Path]:
     ax.legend(fontsize=7)
     ax.set_title(f"{result.scenario.name}: {result.scenario.controller.kind}")
     tracks = out / "coop_tracks.png"
-    fig.savefig(tracks, dpi=90)
-    plt.close(fig)
+    save_png(fig, tracks, dpi=90)
     if not tensions:
         return [tracks]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
@@ -44,8 +45,7 @@ def save_coop_figures(result, out: Path, tensions: bool = True) -> list[Path]:
     a2.set_xlabel("time [s]")
     a2.legend(fontsize=7)
     tensions = out / "coop_tensions.png"
-    fig.savefig(tensions, dpi=90)
-    plt.close(fig)
+    save_png(fig, tensions, dpi=90)
     return [tracks, tensions]
 
 

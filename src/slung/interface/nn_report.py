@@ -80,6 +80,7 @@ def _figure(kept: dict, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     from slung.analysis.nn import CHANNELS, OUTER_CHANNELS
+    from slung.interface.plots import save_png
 
     names = CHANNELS + OUTER_CHANNELS
     fig, axes = plt.subplots(len(CASES), 1, figsize=(9, 2.2 * len(CASES)), sharex=True)
@@ -98,10 +99,7 @@ def _figure(kept: dict, path: Path) -> Path:
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_png(fig, path, dpi=90)
 
 
 def nn_section(out: Path, progress: Callable[[int, int], None] | None = None) -> tuple[str, str, list[Path]]:

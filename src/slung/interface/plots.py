@@ -37,6 +37,7 @@ __all__ = [
     "save_analysis",
     "save_comparisons",
     "save_figures",
+    "save_png",
     "stability_chart",
     "tracking_3d",
     "tracking_xy",
@@ -496,7 +497,7 @@ def save_figures(result: Result, out: str | Path, groups: Iterable[str] | None =
         names = [n for n in names if n != "nn_weights"]
     if "ftc_mode" not in result.dataset and "relaxed_mode" not in result.dataset:
         names = [n for n in names if n != "yaw_rate"]
-    return [_save(FIGURES[name](result), out / f"{name}.png") for name in names]
+    return [save_png(FIGURES[name](result), out / f"{name}.png") for name in names]
 
 
 def save_comparisons(
@@ -506,22 +507,28 @@ def save_comparisons(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     names = list(groups) if groups is not None else list(COMPARE_FIGURES)
-    return [_save(COMPARE_FIGURES[name](results), out / f"{name}.png") for name in names]
+    return [save_png(COMPARE_FIGURES[name](results), out / f"{name}.png") for name in names]
 
 
 def save_analysis(scenario: Any, out: str | Path, groups: Iterable[str]) -> list[Path]:
     """Write each analysis group of a scenario as ``out/<group>.png``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    return [_save(ANALYSIS_FIGURES[name](scenario), out / f"{name}.png") for name in groups]
+    return [save_png(ANALYSIS_FIGURES[name](scenario), out / f"{name}.png") for name in groups]
 
 
-def _save(fig: Figure, path: Path) -> Path:
-    """Save through a temporary file, so a figure is never half-written."""
+def save_png(fig: Figure, path: Path, dpi: int = 110, **kw: Any) -> Path:
+    """Save ``fig`` as a PNG through a temporary file (never half-written) and close it.
+
+    A figure laid out once by ``tight_layout`` keeps a placeholder layout engine, which makes
+    ``savefig`` lay the whole figure out again before drawing it (about a fifth of the time):
+    the engine is dropped first, and the picture is the same to the byte."""
     import matplotlib.pyplot as plt
 
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.part")
-    fig.savefig(tmp, dpi=110, format="png")
+    fig.set_layout_engine(None)
+    fig.savefig(tmp, dpi=dpi, format="png", **kw)
     plt.close(fig)
     tmp.replace(path)
     return path

@@ -206,7 +206,7 @@ def tolerance(ds: xr.Dataset) -> dict[str, dict[float, float | None]]:
 
 def _chart(ds: xr.Dataset, path: Path) -> Path:
     """One panel per controller: ok (green) or the ending, over rotor lag x noise scale."""
-    from slung.interface.plots import _plt
+    from slung.interface.plots import _plt, save_png
     from slung.sweep.spec import setting_label
 
     plt = _plt()
@@ -235,10 +235,7 @@ def _chart(ds: xr.Dataset, path: Path) -> Path:
             for j in range(len(taus)):
                 ax.text(j, i, "ok" if grid[i, j] == 1.0 else "✗", ha="center", va="center", fontsize=8)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_png(fig, path, dpi=100)
 
 
 def real_section(

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from slung.interface.plots import _figure, _save
+from slung.interface.plots import _figure, save_png
 from slung.simulation.metrics import UNITS
 from slung.sweep.spec import setting_label
 
@@ -121,10 +121,10 @@ def save_sweep_figures(ds: xr.Dataset, out: str | Path, metrics: list[str], grid
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     names = [m for m in metrics if m in ds and np.any(np.isfinite(ds[m].values))]
-    paths = [_save(_box(ds, m, grid), out / f"{'box' if grid else 'hist'}_{m}.png") for m in names]
+    paths = [save_png(_box(ds, m, grid), out / f"{'box' if grid else 'hist'}_{m}.png") for m in names]
     for key in random if scatter else []:
         if ds[key].dtype.kind in "biuf":
-            paths += [_save(_scatter(ds, m, key, grid), out / f"scatter_{m}_vs_{key}.png") for m in names]
+            paths += [save_png(_scatter(ds, m, key, grid), out / f"scatter_{m}_vs_{key}.png") for m in names]
     if len(grid) == 2:
-        paths.append(_save(_success_map(ds, grid), out / "success_rate.png"))
+        paths.append(save_png(_success_map(ds, grid), out / "success_rate.png"))
     return paths
