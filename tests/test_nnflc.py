@@ -19,7 +19,8 @@ TAKEOFF = 1.0 + 5.0 + 10.0
 def _square_laps(laps: int, hover_feedforward: bool, **nn) -> Scenario:
     data = load("square-nnflc").model_dump()
     data["trajectory"].update(laps=laps, diagonal=False)
-    data["controller"] = {"kind": "nnflc", "gains": {"nn": {"hover_feedforward": hover_feedforward, **nn}}}
+    nn = {"F_attitude": 10.0, "hover_feedforward": hover_feedforward, **nn}  # the thesis's network
+    data["controller"] = {"kind": "nnflc", "gains": {"nn": nn}}
     data["duration"] = TAKEOFF + laps * LAP + 15.0
     return Scenario.from_dict(data)
 
@@ -186,3 +187,19 @@ def test_same_seed_is_bit_identical_and_seed_matters():
     a, b, c = run(3), run(3), run(4)
     assert a.dataset.identical(b.dataset)
     assert not np.array_equal(a["V_norm"], c["V_norm"])
+
+
+def test_the_default_attitude_rate_survives_real_rotors_and_sensors_where_the_thesiss_runs_away():
+    """Rotor lag (30 ms), IMU noise and biases and the EKF's estimate: the thesis's one rate
+    F = 10 on the attitude channels drives their weights away within seconds (attitude limit);
+    the default F_attitude = 0.3 flies the whole square with them bounded (docs/controllers.md)."""
+    base = load("square-nnflc-load-real").model_dump()
+    runs = {}
+    for rate in (None, 0.3):
+        data = {**base, "controller": {"kind": "nnflc", "gains": {"nn": {"F_attitude": rate}}}}
+        runs[rate] = slung.simulate(Scenario.from_dict(data))
+    thesis, default = runs[None], runs[0.3]
+    assert thesis.status is SimStatus.ATTITUDE_LIMIT and thesis.time[-1] < 30.0
+    assert float(thesis["W_norm"].max()) > 20.0  # the weights ran away
+    assert default.status is SimStatus.COMPLETED and default.time[-1] == pytest.approx(120.0)
+    assert float(default["W_norm"].max()) < 5.0 and default.metrics()["rms_error"] < 0.03

@@ -127,7 +127,12 @@ class NNGains(BaseModel):
     hidden: int = Field(10, ge=1, le=64, description="hidden sigmoid neurons (thesis: 10)")
     F: float = Field(10.0, ge=0, description="output-layer learning rate, F = F I")
     F_attitude: float | None = Field(
-        None, ge=0, description="output-layer rate of the phi, theta, psi channels (default: F)"
+        0.3,
+        ge=0,
+        description=(
+            "output-layer rate of the phi, theta, psi channels; None: F, the thesis's one rate "
+            "(at 10 the attitude channels run away under rotor lag or sensor noise: docs/controllers.md)"
+        ),
     )
     G: float = Field(1.0, ge=0, description="hidden-layer learning rate, G = G I")
     kappa: float = Field(0.02, ge=0, description="e-modification gain (C4); 0 with plain laws")

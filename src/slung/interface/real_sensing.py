@@ -95,27 +95,36 @@ def _unit(unit: str) -> str:
 
 def findings(rows: list[dict], controls: dict[str, dict], tol: dict) -> str:
     """What survives and what does not, in words, from the runs."""
-    flc = [r for r in rows if r["controller"] == "FLC"]
-    nn = [r for r in rows if r["controller"] == "NN-FLC"]
-    worst = max(r["real"]["excess_swing_rms"] / r["ideal"]["excess_swing_rms"] for r in flc)
-    nn_end = sorted({r["real"]["status"] for r in nn})
-    nn_t = max(r["real"].get("t_end", math.nan) for r in nn)
+
+    def verdict(label: str, kind: str) -> str:
+        mine = [r for r in rows if r["controller"] == label]
+        sweep = tol.get(f"kind={kind}", {}).values()
+        if all(SimStatus[r["real"]["status"]].ok for r in mine):
+            worst = max(r["real"]["excess_swing_rms"] / r["ideal"]["excess_swing_rms"] for r in mine)
+            text = (
+                f"{label}: every anti-swing method survives real rotors and sensors, the excess swing "
+                f"at most {worst:.2f} times the ideal run's; "
+            )
+        else:
+            lost = [r["real"] for r in mine if not SimStatus[r["real"]["status"]].ok]
+            ends = ", ".join(sorted({r["status"] for r in lost}))
+            t_end = max(r.get("t_end", math.nan) for r in lost)
+            text = f"{label}: with the EKF it ends {ends} within {t_end:.1f} s ({len(lost)} of {len(mine)}); "
+        if all(t is not None and t >= 0.08 for t in sweep):
+            return text + (
+                "it flies every point of the sweep (up to 80 ms of rotor lag, 4 times the published noise). "
+            )
+        if all(t is None for t in sweep):
+            return text + "it fails at every point of the sweep, noiseless sensors included. "
+        return text + "the sweep below says where it fails. "
+
     tp, lo = controls["truth_perturbed"], controls["learning_off"]
-    flc_ok = all(t is not None and t >= 0.08 for t in tol.get("kind=flc", {}).values())
-    nn_none = all(t is None for t in tol.get("kind=nnflc", {}).values())
     return (
-        f"FLC: every anti-swing method survives real rotors and sensors, the excess swing at most "
-        f"{worst:.2f} times the ideal run's; "
-        + ("it flies every point of the sweep (up to 80 ms of rotor lag and 4 times the published "
-           "noise). " if flc_ok else "see the sweep for where it fails. ")
-        + f"NN-FLC: with the EKF it ends {', '.join(nn_end)} within {nn_t:.1f} s whatever the "
-        "anti-swing"
-        + (", and at every point of the sweep, noiseless sensors included" if nn_none else "")
-        + ". Controls: on true-state feedback from a start off by the EKF's initial error (1 cm, 1°, "
-        f"0.05 rad/s) the NN-FLC ends {tp['status']}; with the EKF and its network's learning off "
-        f"it ends {lo['status']} (RMS error {lo.get('rms_error', math.nan):.3f} m). So it is the "
-        "online learning that does not survive the estimate's start-up transient and noise, not "
-        "the feedback linearization beneath it."
+        verdict("FLC", "flc")
+        + verdict("NN-FLC", "nnflc")
+        + "Controls for the NN-FLC: on true-state feedback from a start off by the EKF's initial "
+        f"error (1 cm, 1°, 0.05 rad/s) it ends {tp['status']}; with the EKF and its network's "
+        f"learning off it ends {lo['status']} (RMS error {lo.get('rms_error', math.nan):.3f} m)."
     )  # fmt: skip
 
 
