@@ -203,3 +203,18 @@ def test_the_default_attitude_rate_survives_real_rotors_and_sensors_where_the_th
     assert float(thesis["W_norm"].max()) > 20.0  # the weights ran away
     assert default.status is SimStatus.COMPLETED and default.time[-1] == pytest.approx(120.0)
     assert float(default["W_norm"].max()) < 5.0 and default.metrics()["rms_error"] < 0.03
+
+
+def test_the_climb_feedforward_takes_the_reference_s_vertical_inertia_off_the_network():
+    """Take-off (5 m in 5 s): with M z_ref_dd added to the hover thrust the altitude error is
+    under 1 cm; with the thesis's M g alone the network must learn each climb's inertia and lags
+    by 3 cm (measured 0.0097 vs 0.031 m peak)."""
+    base = load("square-nnflc").model_dump()
+    base["duration"] = 20.0
+    peaks = {}
+    for climb in (False, True):
+        data = {**base, "controller": {"kind": "nnflc", "gains": {"nn": {"climb_feedforward": climb}}}}
+        r = slung.simulate(Scenario.from_dict(data))
+        window = (r.time >= 1.0) & (r.time < 8.0)
+        peaks[climb] = float(np.max(np.abs(r["z"] - r["z_ref"])[window]))
+    assert peaks[True] < 0.012 and peaks[False] > 2.5 * peaks[True]

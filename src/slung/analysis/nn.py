@@ -114,12 +114,15 @@ def outer_model_error(result, scenario) -> np.ndarray:
 
 def learning_target(result, scenario) -> np.ndarray:
     """What the network should output along an NN-FLC run, (n, 4), or (n, 6) with the outer
-    network: the exact f of :func:`inner_dynamics` less the controller's own hover feed-forward
-    M g (nominal M), then :func:`outer_model_error`."""
+    network: the exact f of :func:`inner_dynamics` less the controller's own feed-forward
+    M g (nominal M; with ``climb_feedforward`` M (g + z_ref_dd)), then :func:`outer_model_error`."""
     gains = scenario.controller.gains
     target = inner_dynamics(result, scenario.params, gains.Lambda, exact=True)
     if gains.nn.hover_feedforward:
-        target[:, 3] -= scenario.nominal_params.total_mass * scenario.params.g
+        M = scenario.nominal_params.total_mass
+        target[:, 3] -= M * scenario.params.g
+        if gains.nn.climb_feedforward:
+            target[:, 3] -= M * np.asarray(result["az_ref"])
     if gains.nn.outer:
         target = np.column_stack([target, outer_model_error(result, scenario)])
     return target

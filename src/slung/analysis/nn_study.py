@@ -34,7 +34,7 @@ CASES = {
 }
 """Bundled case -> (what differs, the channels it stresses)."""
 
-PRODUCT_NN = {"outer": True, "F_attitude": 2.0}
+PRODUCT_NN = {"outer": True, "F_attitude": 2.0, "climb_feedforward": True}
 METHODS = ("full", "output", "bias", "off", "thesis NN", "FLC", "FLC + integral")
 ROUTES = ("square", "eight")
 EIGHT = {"kind": "eight", "size": 4.0, "period": 20.0, "loops": 2, "ramp": 4.0, "altitude": 5.0,
@@ -54,7 +54,7 @@ def case_scenario(case: str, method: str, route: str = "square") -> Scenario:
         nn.update(PRODUCT_NN, learning=method)
         data["controller"] = {"kind": "nnflc", "nominal": nominal, "gains": {**base, "nn": nn}}
     elif method == "thesis NN":
-        nn.update(outer=False, F_attitude=None, learning="full")
+        nn.update(outer=False, F_attitude=None, climb_feedforward=False, learning="full")
         data["controller"] = {"kind": "nnflc", "nominal": nominal, "gains": {**base, "nn": nn}}
     elif method == "FLC":
         data["controller"] = {"kind": "flc", "nominal": nominal, "gains": base}

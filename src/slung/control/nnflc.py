@@ -66,6 +66,7 @@ NNFLC_PARAMS = flc.FLC_PARAMS.extend(
         ("plain_laws", 1, "-"),  # flag: thesis laws 4.35-4.36
         ("learning", 1, "-"),  # mode (LEARNING), 0: off
         ("hover_feedforward", 1, "-"),  # flag: add M g to nu_z
+        ("climb_feedforward", 1, "-"),  # flag: and M z_ref_dd with it
         ("outer", 1, "-"),  # flag: the outer network flies
         ("hidden_outer", 1, "-"),
         ("G_outer", 1, "-"),
@@ -82,6 +83,7 @@ NNFLC_PARAMS = flc.FLC_PARAMS.extend(
 (N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = NNFLC_PARAMS.at(
     "outer", "hidden_outer", "G_outer", "kappa_outer", "outer_every"
 )
+N_CFF = NNFLC_PARAMS.at("climb_feedforward")
 N_FC, N_FCO = NNFLC_PARAMS.at("F", "F_outer")  # the output rates, N_FCO = N_FC + N_OUT
 NCP_NN = NNFLC_PARAMS.size
 
@@ -148,6 +150,13 @@ class NNGains(BaseModel):
         ),
     )
     hover_feedforward: bool = Field(True, description="add the nominal hover thrust M g to nu_z")
+    climb_feedforward: bool = Field(
+        True,
+        description=(
+            "with the hover thrust, add M z_ref_dd (nominal mass x the reference's vertical "
+            "acceleration), so the network need not learn each climb's inertia (off in the thesis)"
+        ),
+    )
     outer: bool = Field(
         False, description="a second network for the outer loop's model error (x, y; a product extension)"
     )
@@ -273,6 +282,8 @@ def nnflc_step(
     nu_z = aux[7] + (c[F_KV + 3] + robust) * gam[3]
     if c[N_FF] != 0.0:
         nu_z += c[F_M] * c[F_G]
+        if c[N_CFF] != 0.0:  # the nominal model's vertical inertia of the reference (not the thesis's)
+            nu_z += c[F_M] * ref[REF_AZ]
     # generalized input -> body torques tau_B = W^-T nu_eta, thrust u = nu_z / (c_phi c_theta)
     cmd[0] = max(nu_z / (cph * cth), 0.0)
     cmd[1] = nu0
@@ -374,6 +385,7 @@ class NNFLCController(KernelController):
         c[N_PLAIN] = 1.0 if nn.plain_laws else 0.0
         c[N_LEARN] = LEARNING[nn.learning]
         c[N_FF] = 1.0 if nn.hover_feedforward else 0.0
+        c[N_CFF] = 1.0 if nn.climb_feedforward else 0.0
         c[N_OUTER] = 1.0 if nn.outer else 0.0
         c[N_LO], c[N_GO], c[N_KAPPAO] = nn.hidden_outer, nn.G_outer, nn.kappa_outer
         c[N_OEVERY] = max(1, round(nn.outer_period / self.control_period))  # scenarios: check_timing
