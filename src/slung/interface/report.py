@@ -71,7 +71,9 @@ DEPARTURES = (
     "then saturates the rotors and lifts the vehicle 1.8 m off its altitude.",
     "NN-FLC: the nominal hover thrust M g is added to nu_z as a feed-forward (hover_feedforward, "
     "on by default), and the outer loop takes the mass from the thrust, M = u / g near hover "
-    "(mass_free_outer), instead of the nominal mass of eq. 4.19.",
+    "(mass_free_outer), instead of the nominal mass of eq. 4.19. Outside the thesis's scenarios the "
+    "product's NN-FLC also adds M z_ref_dd (climb_feedforward) and tunes its attitude channels at "
+    "their own rate F_attitude = 0.3 (docs/controllers.md); the thesis's scenarios fly its one rate F = 10.",
     "Anti-swing: the gain is dimensionless, k L (the thesis's 0.4 L has the dimension m² read "
     "literally, C5), and the product's default preset (k = 0.2, tau = 0.1 T_L, with a velocity "
     "term) replaces the thesis's k = 0.4, tau = 0.32 T_L, which swings more than no anti-swing in "
@@ -451,7 +453,7 @@ position in a steady wind. Model, sources, equations and tests: docs/wind.md.</p
 <p>In moderate turbulence on a 5 m/s mean wind the thesis's outer loop is blown off the route;
 the FLC's wind gains (a stiffer outer loop with integral action and room to tilt) hold it; the
 anti-swing does not cut the swing there (the swing is mostly the load trailing in the wind) and
-costs tracking; the NN-FLC loses its attitude in the gust.</p>
+costs tracking; the thesis's NN-FLC loses its attitude in the gust.</p>
 {table(disturbed)}
 {auth_block}</section>
 {"".join(wind_sections)}
