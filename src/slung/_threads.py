@@ -15,10 +15,14 @@ R = TypeVar("R")
 def thread_map(fn: Callable[[T], R], items: Iterable[T], threads: int) -> list[R]:
     """``[fn(i) for i in items]`` in ``threads`` threads, in order. On an exception or Ctrl-C
     the calls not yet started are cancelled (``with ThreadPoolExecutor`` would run them all
-    first); only those already running are waited for."""
+    first) and the caller is not kept waiting for those already running (a kernel compiling
+    in one can take seconds; the CLI's interrupt exits without them)."""
     pool = ThreadPoolExecutor(threads)
     try:
         futures = [pool.submit(fn, i) for i in items]
-        return [f.result() for f in futures]
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        out = [f.result() for f in futures]
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+    return out

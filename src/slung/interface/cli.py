@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import sys
+import threading
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -300,7 +303,13 @@ def reproduce(
 
 
 def _fail_interrupted(what: str) -> None:
+    """One line, exit 130. Worker threads still finishing a run (or compiling its kernel) are
+    not waited for: the process ends now (whatever they would make is discarded anyway)."""
     typer.secho(f"interrupted: {what}", fg=typer.colors.YELLOW, err=True)
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
     raise typer.Exit(130)
 
 

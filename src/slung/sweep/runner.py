@@ -91,17 +91,16 @@ def _in_process(spec, base, parts, todo, store, threads) -> None:
         return
     if todo:
         warm(scenario_of(spec, parts[todo[0]][0], base))
-    with ThreadPoolExecutor(threads) as pool:
-        futures = {k: [pool.submit(run_one, spec, base, i, trace_t) for i in parts[k]] for k in todo}
-        try:
-            for k in todo:
-                records = [f.result() for f in futures[k]]
-                store(k, assemble(spec, list(parts[k]), records, trace_t))
-        except BaseException:  # interrupted: drop what has not started, keep what is stored
-            for fs in futures.values():
-                for f in fs:
-                    f.cancel()
-            raise
+    pool = ThreadPoolExecutor(threads)
+    futures = {k: [pool.submit(run_one, spec, base, i, trace_t) for i in parts[k]] for k in todo}
+    try:
+        for k in todo:
+            records = [f.result() for f in futures[k]]
+            store(k, assemble(spec, list(parts[k]), records, trace_t))
+    except BaseException:  # interrupted: drop what has not started, keep what is stored, and do
+        pool.shutdown(wait=False, cancel_futures=True)  # not wait for the runs in flight
+        raise
+    pool.shutdown(wait=True)
 
 
 def _on_dask(spec, base, parts, start, store, scheduler, workers) -> None:
