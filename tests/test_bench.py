@@ -27,7 +27,7 @@ def _draw(family: str, seed: int) -> dict:
     return FAMILIES[family].draw(task_rng(family, seed))
 
 
-@pytest.mark.parametrize("family", [f for f, fam in FAMILIES.items() if not fam.env])
+@pytest.mark.parametrize("family", [f for f, fam in FAMILIES.items() if not fam.env and not fam.coop])
 def test_every_scenario_family_draws_valid_tasks_the_same_way_every_time(family):
     datas = [_draw(family, s) for s in SEEDS]
     assert _draw(family, 7) == datas[7]  # a task is fixed by (family, seed)
@@ -73,6 +73,47 @@ def test_the_disturbance_and_uncertainty_families_draw_their_ranges():
         assert f["events"]["rotor_failure"]["rotor"] in (2, 4)
         assert f["events"]["rotor_failure"]["time"] <= 1.0 + f["trajectory"]["leg_durations"][0]
     assert _draw("unmodelled-load", 3)["controller"]["nominal"] == {"load_attached": False}
+
+
+def test_the_cooperative_family_draws_formations_only_the_cooperative_entrants_fly(tmp_path):
+    from slung.bench.entrants import ENTRANTS
+    from slung.bench.families import COOP_A_MAX
+    from slung.coop import simulate_coop
+    from slung.coop.schema import CoopScenario
+
+    counts, per_vehicle, spreads, cables = set(), [], [], []
+    for s in SEEDS:
+        d = _draw("cooperative", s)
+        sc = CoopScenario.from_dict(d)
+        n = len(sc.vehicles)
+        counts.add(n)
+        per_vehicle.append(sc.payload.mass / n)
+        spreads += [math.degrees(v.spread) for v in sc.vehicles]
+        cables += [c.length for v in sc.vehicles for c in v.cables]
+        t = np.arange(0.0, sc.duration, 0.01)
+        acc = np.linalg.norm(sc.reference().sample(t)[:, 8:11], axis=1)
+        assert acc.max() <= COOP_A_MAX * 1.001
+    assert counts == {2, 3, 4}
+    assert 0.4 <= min(per_vehicle) and max(per_vehicle) <= 0.8
+    assert 20.0 <= min(spreads) and max(spreads) <= 40.0 and 1.0 <= min(cables) and max(cables) <= 3.0
+    # only the cooperative entrants enter it; every other built-in leaves it alone
+    assert [e for e, ent in ENTRANTS.items() if ent.enters("cooperative", False)] == [
+        "coop",
+        "coop-decentralized",
+    ]
+    ds = bench.run(["coop", "flc"], ["cooperative", "climb"], seeds=2, out=tmp_path)
+    assert set(zip(ds.entrant.values, ds.family.values, strict=True)) == {
+        ("coop", "cooperative"),
+        ("flc", "climb"),
+    }
+    # a task's numbers are simulate_coop's: the payload's RMS error and its largest swing
+    r = simulate_coop(CoopScenario.from_dict(_draw("cooperative", 1)))
+    row = ds.isel(task=int(np.flatnonzero((ds.entrant.values == "coop") & (ds.seed.values == 1))[0]))
+    assert str(row["status"].values) == r.status.name
+    assert float(row["rms_error"]) == pytest.approx(r.metrics()["payload_rms_error"], rel=1e-12)
+    assert float(row["swing_peak"]) == pytest.approx(r.metrics()["payload_swing_max"], rel=1e-12)
+    assert np.isnan(float(row["excess_swing_rms"]))
+    assert "#### cooperative" in (tmp_path / "leaderboard.md").read_text()
 
 
 def test_the_split_is_enforced():

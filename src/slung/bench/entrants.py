@@ -72,6 +72,8 @@ class Entrant:
     def enters(self, family: str, env: bool) -> bool:
         if self.families is not None:
             return family in self.families
+        if FAMILIES[family].coop:  # only the cooperative entrants, which name it
+            return False
         if env:
             return self.policy is not None
         return self.policy is None and family != "rotor-failure"
@@ -148,7 +150,20 @@ def _lqr(sc: Scenario) -> Any:
     return LQRController(sc.nominal_params)
 
 
-SCENARIO_FAMILIES = tuple(name for name, f in FAMILIES.items() if not f.env)
+SCENARIO_FAMILIES = tuple(name for name, f in FAMILIES.items() if not f.env and not f.coop)
+COOP_FAMILIES = tuple(name for name, f in FAMILIES.items() if f.coop)
+
+
+def _coop(kind: str) -> Callable[[dict[str, Any]], dict[str, Any]]:
+    """Fly a cooperative task with the cooperative controller ``kind``."""
+
+    def apply(data: dict[str, Any]) -> dict[str, Any]:
+        data["controller"] = {"kind": kind}
+        return data
+
+    return apply
+
+
 _flc = _controller("flc")
 _nnflc = _controller("nnflc")
 ENTRANTS: dict[str, Entrant] = {
@@ -190,6 +205,19 @@ ENTRANTS: dict[str, Entrant] = {
         ),
         Entrant(
             "flc-ei", "the FLC with an EI shaper", _with(_flc, antiswing={"enabled": True, "method": "ei"})
+        ),
+        Entrant(
+            "coop",
+            "the cooperative controller: one payload loop, its force shared over the cables "
+            "(docs/cooperative.md)",
+            _coop("cooperative"),
+            families=COOP_FAMILIES,
+        ),
+        Entrant(
+            "coop-decentralized",
+            "each vehicle an FLC on its own share of the payload's reference (docs/cooperative.md)",
+            _coop("decentralized"),
+            families=COOP_FAMILIES,
         ),
         Entrant(
             "flc-plan",

@@ -45,6 +45,8 @@ class Family:
     description: str
     draw: Callable[[np.random.Generator], dict[str, Any]]
     env: bool = False
+    coop: bool = False
+    """A cooperative-transport scenario (``slung.coop``), entered only by the cooperative entrants."""
 
 
 def task_rng(family: str, seed: int) -> np.random.Generator:
@@ -276,6 +278,66 @@ def pickup_setdown(rng: np.random.Generator) -> dict[str, Any]:
     return data
 
 
+COOP_A_MAX = 1.5
+"""Peak reference acceleration of a cooperative move [m/s^2] (a formation turns slowly)."""
+COOP_SPACING = 1.0
+"""Least distance between neighbouring vehicles of a drawn formation at the start [m]."""
+
+
+def cooperative(rng: np.random.Generator) -> dict[str, Any]:
+    """2-4 vehicles carry one point payload (0.4-0.8 kg a vehicle) on 1-3 m cables spread
+    20-40 deg (long enough to keep neighbours COOP_SPACING apart) through 1-2 moves of 3-12 m
+    (docs/cooperative.md); each move 1-4 periods of the payload's pendulum on the cable's
+    vertical drop, never above COOP_A_MAX."""
+    n = int(rng.integers(2, 5))
+    spread = float(rng.uniform(math.radians(20.0), math.radians(40.0)))
+    # neighbours at least COOP_SPACING apart (their rotors need 0.7 m): 2 L sin(spread) sin(pi / n)
+    shortest = COOP_SPACING / (2.0 * math.sin(spread) * math.sin(math.pi / n))
+    length = float(rng.uniform(max(1.0, shortest), 3.0))
+    drop = length * math.cos(spread)
+    mass = n * float(rng.uniform(0.4, 0.8))
+    alt = round(float(rng.uniform(1.5, 3.0)), 3)
+    here = [0.0, 0.0, alt]
+    moves, durations, dwells = [], [], []
+    for _ in range(int(rng.integers(1, 3))):
+        d, heading = float(rng.uniform(3.0, 12.0)), float(rng.uniform(-math.pi, math.pi))
+        nxt = [here[0] + d * math.cos(heading), here[1] + d * math.sin(heading), alt]
+        moves.append([round(v, 3) for v in nxt])
+        periods = float(rng.uniform(1.0, 4.0)) * 2.0 * math.pi * math.sqrt(drop / G)
+        durations.append(round(max(periods, math.sqrt(MIN_JERK_PEAK * d / COOP_A_MAX)), 3))
+        dwells.append(round(float(rng.uniform(5.0, 10.0)), 3))
+        here = nxt
+    dwells[-1] = max(dwells[-1], 12.0)
+    turn = float(rng.uniform(0.0, 2.0 * math.pi / n))
+    return {
+        "duration": round(1.0 + sum(durations) + sum(dwells), 3),
+        "log_period": 0.02,
+        "payload": {
+            "kind": "point",
+            "mass": round(mass, 4),
+            "drag_area": round(float(rng.uniform(0.02, 0.15)), 4),
+            "position": [0.0, 0.0, alt],
+        },
+        "trajectory": {
+            "kind": "route",
+            "start": [0.0, 0.0, alt],
+            "t_start": 1.0,
+            "waypoints": moves,
+            "leg_durations": durations,
+            "dwells": dwells,
+        },
+        "controller": {"kind": "cooperative"},
+        "vehicles": [
+            {
+                "azimuth": round(turn + 2.0 * math.pi * i / n, 6),
+                "spread": round(spread, 6),
+                "cables": [{"length": round(length, 4)}],
+            }
+            for i in range(n)
+        ],
+    }
+
+
 def hover_damp(rng: np.random.Generator) -> dict[str, Any]:
     """Gymnasium episode: hold the start with the vehicle released off it and the load swinging."""
     return {
@@ -315,6 +377,12 @@ FAMILIES: dict[str, Family] = {
             "pickup-setdown",
             "pick up from the ground, carry 3-20 m, set down on a spot, land",
             pickup_setdown,
+        ),
+        Family(
+            "cooperative",
+            "2-4 vehicles carry one payload (0.4-0.8 kg a vehicle) 3-12 m, twice at most",
+            cooperative,
+            coop=True,
         ),
         Family(
             "hover-damp",

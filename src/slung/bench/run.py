@@ -19,7 +19,7 @@ import numpy as np
 import xarray as xr
 
 from slung._threads import thread_map
-from slung.bench.entrants import ENTRANTS, Entrant, EntrantError, resolve
+from slung.bench.entrants import COOP_FAMILIES, ENTRANTS, Entrant, EntrantError, resolve
 from slung.bench.families import FAMILIES, SUITE_VERSION, task_rng
 from slung.bench.score import SCORED, leaderboard, scores
 from slung.scenarios.schema import Scenario, ScenarioError, did_you_mean
@@ -122,6 +122,8 @@ def _settled_from(t: np.ndarray, near: np.ndarray, start: float) -> float:
 def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
     from slung.simulation import simulate
 
+    if "vehicles" in data:
+        return _fly_coop(entrant, data)
     try:
         sc = Scenario.from_dict(entrant.scenario(data), source=entrant.name)
         ctrl = entrant.controller(sc) if entrant.controller is not None else None
@@ -132,6 +134,32 @@ def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
     out = {"status": r.status.name, "ok": bool(r.status.ok), "message": r.message}
     out.update({k: float(m.get(k, math.nan)) for k in METRICS if k != "arrival_time"})
     out["arrival_time"] = _arrival(r) if r.status.ok else math.inf
+    return out
+
+
+def _fly_coop(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
+    """A cooperative task: ``slung.coop.simulate_coop``; RMS error and peak swing are the
+    payload's (its distance from its reference; the largest angle from the vertical of the line
+    from the vehicles' mean hook to it),
+    arrival the first time from which the payload stays within ARRIVE_DISTANCE of its final
+    reference point; the single-load swing metrics do not apply (NaN)."""
+    from slung.coop import simulate_coop
+    from slung.coop.schema import CoopScenario
+
+    try:
+        r = simulate_coop(CoopScenario.from_dict(entrant.scenario(data), source=entrant.name))
+    except ScenarioError as exc:
+        return {"status": "REFUSED", "ok": False, "message": str(exc).splitlines()[0]}
+    m, ds = r.metrics(), r.data
+    out = {"status": r.status.name, "ok": bool(r.ok), "message": r.message}
+    out.update({k: math.nan for k in METRICS})
+    out["rms_error"] = float(m["payload_rms_error"])
+    out["swing_peak"] = float(m["payload_swing_max"])
+    pos = np.stack([ds[k].values for k in ("xP", "yP", "zP")], axis=1)
+    goal = np.array([float(ds[k].values[-1]) for k in ("x_ref", "y_ref", "z_ref")])
+    t = ds["time"].values
+    near = np.linalg.norm(pos - goal, axis=1) < ARRIVE_DISTANCE
+    out["arrival_time"] = _settled_from(t, near, float(t[0])) if r.ok else math.inf
     return out
 
 
@@ -311,7 +339,11 @@ def load_bench(out: str | Path) -> xr.Dataset:
 QUICK = {
     "tasks": ("transport", "yaw", "wind", "turbulence", "uncertainty", "rotor-failure", "real"),
     "seeds": 3,
-    "entrants": tuple(name for name, e in ENTRANTS.items() if e.needs is None),
+    "entrants": tuple(
+        name
+        for name, e in ENTRANTS.items()
+        if e.needs is None and not set(e.families or ()) & set(COOP_FAMILIES)
+    ),
 }
 """The quick subset ``slung reproduce`` runs on the report seeds: the built-ins that need no
 optional extra (so that its numbers are the same whatever is installed)."""
