@@ -138,11 +138,11 @@ def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
 
 
 def _fly_coop(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
-    """A cooperative task: ``slung.coop.simulate_coop``; RMS error and peak swing are the
+    """A cooperative task: ``slung.coop.simulate_coop``. RMS error and peak swing are the
     payload's (its distance from its reference; the largest angle from the vertical of the line
-    from the vehicles' mean hook to it),
-    arrival the first time from which the payload stays within ARRIVE_DISTANCE of its final
-    reference point; the single-load swing metrics do not apply (NaN)."""
+    from the vehicles' mean hook to it), arrival the first time from which the payload stays
+    within ARRIVE_DISTANCE of its final reference point; the single-load swing metrics do not
+    apply (NaN)."""
     from slung.coop import simulate_coop
     from slung.coop.schema import CoopScenario
 

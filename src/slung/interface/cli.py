@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -265,8 +268,8 @@ def reproduce(
     report as it was."""
     from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
 
+    from slung.interface.report import building_folder, thesis_scenarios
     from slung.interface.report import reproduce as run_all
-    from slung.interface.report import thesis_scenarios
     from slung.params import ParamsError
     from slung.scenarios.schema import bundled
 
@@ -287,8 +290,16 @@ def reproduce(
         label = f"{what} ({int(done) + 1}/{of})" if what.startswith("scenario ") else what
         bar.update(task, description=label, completed=done, total=max(of, 1))
 
+    def cleanup() -> None:  # what the interrupted build leaves: its side processes, its folder
+        import multiprocessing
+        import shutil
+
+        for child in multiprocessing.active_children():
+            child.kill()
+        shutil.rmtree(building_folder(out), ignore_errors=True)
+
     try:
-        with bar:
+        with _watched_interrupt(f"{out} is as it was", cleanup), bar:
             path = run_all(out, names, stage=stage, animations=animations)
     except ParamsError as exc:
         _fail(str(exc))
@@ -302,10 +313,48 @@ def reproduce(
     )
 
 
+_INTERRUPT = threading.Lock()
+_REPORTED = threading.Event()
+"""A Ctrl-C is reported once, by the command's own handler or by its watchdog (under the lock)."""
+
+
+@contextmanager
+def _watched_interrupt(what: str, cleanup: Callable[[], None]) -> Iterator[None]:
+    """Ctrl-C raises KeyboardInterrupt as usual and starts a watchdog: if the process has not
+    ended 1 s later (the interrupt was swallowed, say by a library's finalizer, or the unwinding
+    or the exit hangs), the watchdog runs ``cleanup``, prints the same one line unless it was
+    printed, and exits 130."""
+
+    def watchdog() -> None:
+        time.sleep(1.0)
+        with _INTERRUPT:
+            if not _REPORTED.is_set():
+                cleanup()
+                typer.secho(f"interrupted: {what}", fg=typer.colors.YELLOW, err=True)
+                _REPORTED.set()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+
+    def handler(signum: int, frame: object) -> None:
+        threading.Thread(target=watchdog, daemon=True).start()
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def _fail_interrupted(what: str) -> None:
     """One line, exit 130. Worker threads still finishing a run (or compiling its kernel) are
     not waited for: the process ends now (whatever they would make is discarded anyway)."""
-    typer.secho(f"interrupted: {what}", fg=typer.colors.YELLOW, err=True)
+    with _INTERRUPT:
+        if _REPORTED.is_set():  # the watchdog said it and is ending the process
+            time.sleep(10.0)
+        typer.secho(f"interrupted: {what}", fg=typer.colors.YELLOW, err=True)
+        _REPORTED.set()
     if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
         sys.stdout.flush()
         sys.stderr.flush()

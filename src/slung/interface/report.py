@@ -37,6 +37,7 @@ from slung.simulation.result import Result
 __all__ = [
     "DEPARTURES",
     "SUMMARY_COLUMNS",
+    "building_folder",
     "reproduce",
     "results_markdown",
     "run_metrics",
@@ -272,7 +273,7 @@ def reproduce(
             f"--out {out}: exists and is not a slung report (no report.html); it would be replaced: "
             "choose a new folder"
         )
-    build = out.with_name(f".{out.name}.building")
+    build = building_folder(out)
     if build.exists():  # left by a process that was killed
         shutil.rmtree(build)
     try:
@@ -281,6 +282,12 @@ def reproduce(
     finally:
         shutil.rmtree(build, ignore_errors=True)
     return out / "report.html"
+
+
+def building_folder(out: str | Path) -> Path:
+    """The hidden folder beside ``out`` that :func:`reproduce` builds the report in."""
+    out = Path(out).resolve()
+    return out.with_name(f".{out.name}.building")
 
 
 def _swap(build: Path, out: Path) -> None:
