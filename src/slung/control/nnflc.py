@@ -21,7 +21,10 @@ gamma_o = (x_dot_d + v_demand - x_dot) (= e_dot + (Kp_o / Kd_o) e), with its own
 
 What it knows of the vehicle: the Euler kinematics W(eta) (geometry, not dynamics); g; and,
 when ``hover_feedforward`` is on, the nominal hover thrust M g added to nu_z (so it can take
-off before it has learned its weight). The outer loop's tilt inversion (eq. 4.19) needs the
+off before it has learned its weight), with ``climb_feedforward`` M z_ref_dd beside it (a
+product extension, off in the thesis's scenarios: docs/controllers.md). The attitude channels
+learn at their own rate ``F_attitude`` (0.3; the thesis's one F = 10 runs their weights away
+under rotor lag or sensor noise). The outer loop's tilt inversion (eq. 4.19) needs the
 ratio M / u, which near hover is 1 / g whatever the mass: with ``mass_free_outer`` (default)
 it uses that; the small drag compensation k_t v of the outer loop uses the nominal k_t.
 No inertias, rotational drag or gyroscopic terms.
