@@ -222,6 +222,7 @@ def test_a_users_policy_file_flies_the_env_families_and_a_bad_one_is_one_line(tm
         ([f"{tmp_path}/pol.py:nothing"], "has no 'nothing'"),
         (["flc", "flc"], "given twice"),
         (["flc-env", "--tasks", "transport"], "no entrant enters"),
+        (["coop", "flc", "--tasks", "transport"], "entrant coop enters none of these families (transport)"),
     ):
         res = runner.invoke(app, ["bench", *args, "--seeds", "1", "--out", str(tmp_path / "o")])
         assert res.exit_code == 2, (args, res.output)

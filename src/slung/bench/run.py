@@ -151,7 +151,7 @@ def _fly_coop(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
     except ScenarioError as exc:
         return {"status": "REFUSED", "ok": False, "message": str(exc).splitlines()[0]}
     m, ds = r.metrics(), r.data
-    out = {"status": r.status.name, "ok": bool(r.ok), "message": r.message}
+    out = {"status": r.status.name, "ok": bool(r.ok), "message": r.status.message}
     out.update({k: math.nan for k in METRICS})
     out["rms_error"] = float(m["payload_rms_error"])
     out["swing_peak"] = float(m["payload_swing_max"])
@@ -263,7 +263,17 @@ def run(
             data = fam.draw(task_rng(f, s))
             jobs += [(e, f, s, data) for e in ents if e.enters(f, fam.env)]
     if not jobs:
-        raise BenchError("no entrant enters these families (policies fly only the env families)")
+        raise BenchError(
+            "no entrant enters these families (policies fly only the env families, the coop "
+            "entrants only the cooperative one; slung bench --list says who flies what)"
+        )
+    named = ents if entrants else []  # asked for by name: each must fly something here
+    idle = [e.name for e in named if not any(e.enters(f, FAMILIES[f].env) for f in fams)]
+    if idle:
+        raise BenchError(
+            f"entrant {idle[0]} enters none of these families ({', '.join(fams)}); "
+            "slung bench --list says who flies what"
+        )
     done = [0]
     t0 = time.perf_counter()
 

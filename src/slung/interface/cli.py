@@ -287,7 +287,7 @@ def reproduce(
             if seen and bar.console.is_terminal:
                 bar.console.print(f"{seen[-1]}: done at {time.perf_counter() - t0:.0f} s")
             seen.append(group)
-        label = f"{what} ({int(done) + 1}/{of})" if what.startswith("scenario ") else what
+        label = f"{what} ({min(int(done) + 1, of)}/{of})" if what.startswith("scenario ") else what
         bar.update(task, description=label, completed=done, total=max(of, 1))
 
     def cleanup() -> None:  # what the interrupted build leaves: its side processes, its folder
