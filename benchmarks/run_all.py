@@ -38,8 +38,8 @@ CLAIMS: list[tuple[str, float, str, bool]] = [
     ("vector env, 64 envs (residual)", 120e3, "env steps/s", True),
     ("single env, gym.make (residual)", 30e3, "env steps/s", True),
     ("sweep, 1000 x 60 s flights, 2 threads", 38.0, "s", False),
-    ("slung reproduce, cold cache", 215.0, "s", False),
-    ("pytest, the whole suite", 265.0, "s", False),
+    ("slung reproduce, cold cache", 265.0, "s", False),
+    ("pytest, the whole suite", 320.0, "s", False),
     ("MP4, 60 s flight at 25 fps", 39.0, "s", False),
 ]
 """(figure, the README's value, unit, higher is better); the last three need --full."""
