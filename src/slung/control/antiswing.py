@@ -51,7 +51,7 @@ METHODS = ("tdf", *SHAPERS)
 """tdf: the delayed feedback; zv, zvd, zvdd, ei: input shapers of the reference."""
 
 MAX_IMPULSES = 4
-"""The most impulses a shaper has (EI, ZVD: 3)."""
+"""The most impulses a shaper has (ZVDD: 4; ZVD, EI: 3)."""
 
 # parameter layout: on, TDF gains and delays; then the method (0: TDF, 1: a shaper), the
 # number of impulses, their times [s] and amplitudes

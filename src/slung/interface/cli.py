@@ -466,7 +466,7 @@ def bench(
     )
     task = bar.add_task("bench", total=None)
     try:
-        with bar:
+        with _watched_interrupt("nothing was written", lambda: None), bar:
             ds = run(
                 entrants or None,
                 tasks or None,

@@ -14,6 +14,7 @@ import numpy as np
 
 from slung.analysis.nn import learning_target
 from slung.analysis.nn_study import CASES, METHODS, ROUTES, run_study, stressed_correlation
+from slung.interface.tables import html_table, md_table
 
 __all__ = ["NN_INTRO", "nn_section"]
 
@@ -62,17 +63,6 @@ def _tables(rows: list[dict[str, Any]]) -> tuple[list[list[str]], list[list[str]
     return tracking, learning
 
 
-def _md(table: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(table[0]) + " |", "|---" * len(table[0]) + "|"]
-    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in table[1:]]) + "\n"
-
-
-def _html(table: list[list[str]]) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in table[0])
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in table[1:])
-    return f"<table><tr>{head}</tr>{body}</table>"
-
-
 def _figure(kept: dict, path: Path) -> Path:
     import matplotlib
 
@@ -116,7 +106,8 @@ def nn_section(out: Path, progress: Callable[[int, int], None] | None = None) ->
 
     rows = run_study(keep=kept, on_run=on_run)
     tracking, learning = _tables(rows)
-    md = f"{NN_INTRO}\n\nPosition RMS [m]:\n\n{_md(tracking)}\nLearning:\n\n{_md(learning)}"
-    body = f"<p>{html.escape(NN_INTRO)}</p><h3>Position RMS [m]</h3>{_html(tracking)}"
-    body += f"<h3>Learning</h3>{_html(learning)}"
+    md = f"{NN_INTRO}\n\nPosition RMS [m]:\n\n{md_table(tracking[0], tracking[1:])}"
+    md += f"\nLearning:\n\n{md_table(learning[0], learning[1:])}"
+    body = f"<p>{html.escape(NN_INTRO)}</p><h3>Position RMS [m]</h3>{html_table(tracking[0], tracking[1:])}"
+    body += f"<h3>Learning</h3>{html_table(learning[0], learning[1:])}"
     return md, body, [_figure(kept, out / "nn-learning" / "learned_vs_true.png")]

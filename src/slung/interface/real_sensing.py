@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 from slung._threads import thread_map
+from slung.interface.tables import html_table, md_table
 from slung.scenarios.schema import Scenario, load
 from slung.status import SimStatus
 
@@ -271,33 +272,16 @@ def real_section(
         for c, t in tol.items()
     ]
     text = findings(rows, _controls(), tol)
-    md = INTRO + "\n\n" + _md(head, body) + "\n" + text + "\n"
+    md = INTRO + "\n\n" + md_table(head, body) + "\n" + text + "\n"
     md += (
         f"\n### What each controller tolerates ({REAL_SWEEP})\n\nThe largest rotor time constant up to "
         "which every run ended ok, per sensor-noise scale (0, 40 and 80 ms; — : not even "
-        "with ideal rotors):\n\n" + _md(t_head, t_body)
+        "with ideal rotors):\n\n" + md_table(t_head, t_body)
     )
     e_head, e_rows = estimate_errors(flown)
     md += "\n### The estimate's error per state\n\nRMS of estimate minus truth over the whole flight:\n\n"
-    md += _md(e_head, e_rows)
-    doc = f"<p>{html.escape(INTRO)}</p>{_html(head, body)}<p>{html.escape(text)}</p>"
-    doc += f"<h3>The estimate's error per state</h3>{_html(e_head, e_rows)}"
-    doc += f"<h3>What each controller tolerates</h3>{_html(t_head, t_body)}"
+    md += md_table(e_head, e_rows)
+    doc = f"<p>{html.escape(INTRO)}</p>{html_table(head, body)}<p>{html.escape(text)}</p>"
+    doc += f"<h3>The estimate's error per state</h3>{html_table(e_head, e_rows)}"
+    doc += f"<h3>What each controller tolerates</h3>{html_table(t_head, t_body)}"
     return md, doc, [chart]
-
-
-def _md(head: list[str], body: list[list[str]]) -> str:
-    return (
-        "| "
-        + " | ".join(head)
-        + " |\n"
-        + "|---" * len(head)
-        + "|\n"
-        + "".join("| " + " | ".join(r) + " |\n" for r in body)
-    )
-
-
-def _html(head: list[str], body: list[list[str]]) -> str:
-    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
-    rows = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in body)
-    return f"<table><tr>{th}</tr>{rows}</table>"

@@ -7,6 +7,8 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
+from slung.interface.tables import html_table, md_table
+
 __all__ = ["AUTHORITY_INTRO", "authority_section"]
 
 AUTHORITY_INTRO = (
@@ -36,13 +38,5 @@ def authority_section(out: Path, progress: Callable[[int, int], None]) -> tuple[
         ]
         limit = ds["limit"].values[i]
         rows.append([f"{v:g}", *cells, "∞" if math.isinf(limit) else f"{max(limit, 0.0):.3f}"])
-    md = "\n".join(
-        ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
-        + ["| " + " | ".join(r) + " |" for r in rows]
-    )
-    table = (
-        "<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"
-        + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
-        + "</table>"
-    )  # fmt: skip
-    return f"{AUTHORITY_INTRO}\n\n{md}\n", f"<p>{html.escape(AUTHORITY_INTRO)}</p>{table}", fig
+    md, table = md_table(head, rows), html_table(head, rows)
+    return f"{AUTHORITY_INTRO}\n\n{md}", f"<p>{html.escape(AUTHORITY_INTRO)}</p>{table}", fig
