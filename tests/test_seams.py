@@ -146,3 +146,28 @@ def test_a_python_controller_breaking_the_contract_gets_one_line(returned, match
     with pytest.raises(ValueError, match=match) as exc:
         slung.simulate("hover", controller=Wrong())
     assert "\n" not in str(exc.value) and "(state, cmd)" in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "square-flc-load-plan",
+        "pickup-deliver-flc",
+        "square-flc-load-real",
+        "hover-wind-load",
+        "square-nnflc-load-turbulence",
+    ],
+)
+def test_summarize_says_what_collect_says(name):
+    """A sweep's and the bench's runs are summarized without their dataset: the same status,
+    message, every metric (exactly) and the logged columns as the Result's."""
+    from slung.scenarios.schema import load
+    from slung.simulation.run import summarize
+
+    prep = run(prepare(load(name)))
+    s, r = summarize(prep), collect(prep)
+    assert (s.status, s.message) == (r.status, r.message)
+    assert s.metrics == r.metrics()
+    assert len(s.metrics) >= 10
+    for key in ("time", "x", "phiL", "z_ref", "T1", "cable_state"):
+        np.testing.assert_array_equal(s.columns[key], r[key])

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -97,12 +97,13 @@ def _entrants(entrants: Sequence[str | Entrant] | None, action: str | None) -> l
     return out
 
 
-def _arrival(r: Any) -> float:
+def _arrival(r: Mapping[str, np.ndarray]) -> float:
     """The first time from which the vehicle stays within ARRIVE_DISTANCE of the final
-    reference point and the swing below ARRIVE_SWING [s]; inf if it never does."""
+    reference point and the swing below ARRIVE_SWING [s]; inf if it never does. ``r``: the
+    run's logged columns by name, ``time`` included."""
     from slung.simulation.metrics import swing_angle
 
-    t = np.asarray(r.time)
+    t = np.asarray(r["time"])
     pos = np.stack([np.asarray(r[k]) for k in ("x", "y", "z")], axis=1)
     goal = np.array([float(np.asarray(r[k])[-1]) for k in ("x_ref", "y_ref", "z_ref")])
     near = np.linalg.norm(pos - goal, axis=1) < ARRIVE_DISTANCE
@@ -120,20 +121,20 @@ def _settled_from(t: np.ndarray, near: np.ndarray, start: float) -> float:
 
 
 def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
-    from slung.simulation import simulate
+    from slung.simulation.run import prepare, run, summarize
 
     if "vehicles" in data:
         return _fly_coop(entrant, data)
     try:
         sc = Scenario.from_dict(entrant.scenario(data), source=entrant.name)
         ctrl = entrant.controller(sc) if entrant.controller is not None else None
-        r = simulate(sc, controller=ctrl)
+        r = summarize(run(prepare(sc, controller=ctrl)))  # simulate's numbers, no dataset
     except ScenarioError as exc:  # the schema's one-line reason (e.g. a plan it cannot fly)
         return {"status": "REFUSED", "ok": False, "message": str(exc).splitlines()[0]}
-    m = r.metrics()
+    m = r.metrics
     out = {"status": r.status.name, "ok": bool(r.status.ok), "message": r.message}
     out.update({k: float(m.get(k, math.nan)) for k in METRICS if k != "arrival_time"})
-    out["arrival_time"] = _arrival(r) if r.status.ok else math.inf
+    out["arrival_time"] = _arrival(r.columns) if r.status.ok else math.inf
     return out
 
 

@@ -100,6 +100,14 @@ UNITS = {
 }
 
 
+Columns = xr.Dataset | Mapping[str, np.ndarray]
+"""A run's logged signals by name: its dataset, or the plain arrays of ``simulation.summarize``."""
+
+
+def _col(ds: Columns, name: str) -> np.ndarray:
+    return np.asarray(ds[name])
+
+
 def swing_angle(phiL: np.ndarray, thetaL: np.ndarray) -> np.ndarray:
     """Angle of the cable from the vertical [rad]: acos(cos phiL cos thetaL)."""
     return np.arccos(np.clip(np.cos(phiL) * np.cos(thetaL), -1.0, 1.0))
@@ -120,20 +128,20 @@ def quasi_static_angle(
     return np.arctan2(np.hypot(f[:, 0], f[:, 1]), f[:, 2])
 
 
-def logged_wind(ds: xr.Dataset, prefix: str = "wind_L_") -> np.ndarray | None:
+def logged_wind(ds: Columns, prefix: str = "wind_L_") -> np.ndarray | None:
     """The logged air velocity (n, 3) at the load (``wind_L_``) or the vehicle (``wind_``);
     None for a run without wind."""
     if f"{prefix}x" not in ds:
         return None
-    return np.stack([ds[f"{prefix}{c}"].values for c in "xyz"], axis=1)
+    return np.stack([_col(ds, f"{prefix}{c}") for c in "xyz"], axis=1)
 
 
-def planned_motion(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+def planned_motion(ds: Columns) -> tuple[np.ndarray, np.ndarray]:
     """(acceleration, velocity), each (n, 3), of the motion the load was planned to make: the
     reference's, or with ``plan = "load"`` the load's own plan (``axL_plan`` ...)."""
     post = "L_plan" if "axL_plan" in ds else "_ref"
-    acc = np.stack([ds[f"a{c}{post}"].values for c in "xyz"], axis=1)
-    vel = np.stack([ds[f"v{c}{post}"].values for c in "xyz"], axis=1)
+    acc = np.stack([_col(ds, f"a{c}{post}") for c in "xyz"], axis=1)
+    vel = np.stack([_col(ds, f"v{c}{post}") for c in "xyz"], axis=1)
     return acc, vel
 
 
@@ -142,15 +150,15 @@ def _rms(a: np.ndarray) -> float:
 
 
 def _swing_metrics(
-    ds: xr.Dataset, params: Params, dwells: Sequence[tuple[float, float]], window: float
+    ds: Columns, params: Params, dwells: Sequence[tuple[float, float]], window: float
 ) -> dict[str, float]:
-    t = ds["time"].values
-    swing = swing_angle(ds["phiL"].values, ds["thetaL"].values)
+    t = _col(ds, "time")
+    swing = swing_angle(_col(ds, "phiL"), _col(ds, "thetaL"))
     acc, vel = planned_motion(ds)
     wind = logged_wind(ds, "wind_L_")
     qs = quasi_static_angle(acc, vel, params, wind)
     if "cable_state" in ds:  # only a carried load swings: a slack or resting one counts as still
-        carried = ds["cable_state"].values == TAUT
+        carried = _col(ds, "cable_state") == TAUT
         swing = np.where(carried, swing, 0.0)
         qs = np.where(carried, qs, 0.0)
     out = {
@@ -191,7 +199,7 @@ def _swing_metrics(
 
 
 def compute_metrics(
-    ds: xr.Dataset,
+    ds: Columns,
     params: Params,
     dwells: Sequence[tuple[float, float]],
     counters: Mapping[str, float] | None = None,
@@ -199,21 +207,22 @@ def compute_metrics(
 ) -> dict[str, float]:
     """Tracking errors, attitude, swing and saturation figures of one run.
 
-    ds: the run's dataset; params: the plant's parameters; dwells: the reference's hover
-    windows (start, end) [s]; counters: the engine's ``time_at_thrust_limit``,
-    ``time_saturated``, ``saturation_longest`` and ``off_track_longest`` [s], copied in.
+    ds: the run's dataset (or its columns by name, ``time`` included); params: the plant's
+    parameters; dwells: the reference's hover windows (start, end) [s]; counters: the engine's
+    ``time_at_thrust_limit``, ``time_saturated``, ``saturation_longest`` and
+    ``off_track_longest`` [s], copied in.
     """
-    t = ds["time"].values
+    t = _col(ds, "time")
     # tracking: the vehicle's against its reference, or with plan = "load" the load's against its plan
     pos, want = (("xL", "yL", "zL"), ("xL_plan", "yL_plan", "zL_plan")) if "xL_plan" in ds else (
         ("x", "y", "z"), ("x_ref", "y_ref", "z_ref"))  # fmt: skip
-    err = np.sqrt(sum((ds[a].values - ds[b].values) ** 2 for a, b in zip(pos, want, strict=True)))
+    err = np.sqrt(sum((_col(ds, a) - _col(ds, b)) ** 2 for a, b in zip(pos, want, strict=True)))
     out = {
         "t_end": float(t[-1]),
         "rms_error": _rms(err),
         "max_error": float(np.max(err)),
         "final_error": float(err[-1]),
-        "max_attitude": float(max(np.max(np.abs(ds["phi"].values)), np.max(np.abs(ds["theta"].values)))),
+        "max_attitude": float(max(np.max(np.abs(_col(ds, "phi"))), np.max(np.abs(_col(ds, "theta"))))),
     }
     if params.load_attached:
         out.update(_swing_metrics(ds, params, dwells, window))

@@ -63,6 +63,7 @@ from slung.wind import WindField
 
 __all__ = [
     "Prepared",
+    "Summary",
     "build_controller",
     "build_reference",
     "check_initial",
@@ -72,6 +73,7 @@ __all__ = [
     "prepare",
     "run",
     "simulate",
+    "summarize",
     "task_verdict",
 ]
 
@@ -361,8 +363,20 @@ def _user_loop(ctrl: CompiledController) -> Callable[..., None]:
     return loop
 
 
-def collect(prep: Prepared) -> Result:
-    """The :class:`Result` of a run that :func:`run` has finished: dataset, status, metrics."""
+@dataclass(frozen=True)
+class Summary:
+    """A finished run without its dataset (what a sweep keeps; :func:`summarize`)."""
+
+    status: SimStatus
+    message: str
+    metrics: dict[str, float]
+    columns: dict[str, np.ndarray]
+    """The logged signals by their dataset names [SI units], ``time`` [s] included (views
+    into the run's logs; the hook-frame angles and the estimate's deviations left out)."""
+
+
+def _ending(prep: Prepared) -> tuple[SimStatus, str, dict[str, float], int]:
+    """(status, the delivery's reason or "", the engine's counters [s], logged samples)."""
     sc, ctrl, es, logs = prep.scenario, prep.controller, prep.state.es, prep.logs
     dt = prep.timing.dt
     n = int(es[ES_NLOG])
@@ -377,19 +391,45 @@ def collect(prep: Prepared) -> Result:
     }
     status = task_verdict(status, counters, sc.limits)
     status, reason = delivery_verdict(sc, status, prep.state.cs)
-    signals = dict(getattr(ctrl, "signals", {})) if prep.timing.kind >= 0 else {}
-    result = _to_result(
-        sc, status, n, logs, signals, prep.reference.dwells, counters, prep.reference.load_plan
-    )
-    ds = result.dataset
-    if reason:
-        ds.attrs["status_message"] = f"{status.message} Here: {reason}."
+    return status, reason, counters, n
+
+
+def _run_metrics(
+    prep: Prepared, columns: dict[str, np.ndarray], counters: dict[str, float]
+) -> dict[str, float]:
+    """Every metric of a finished run from its logged columns (``simulation.metrics``, the
+    cable's and the load plan's)."""
+    sc = prep.scenario
+    m = compute_metrics(columns, sc.params, prep.reference.dwells, counters)
     if sc.params.load_attached:
-        m = {**result.metrics(), **cable_metrics(sc, prep.state.cs, dt)}
+        m.update(cable_metrics(sc, prep.state.cs, prep.timing.dt))
         if prep.reference.load_plan is not None:
             m["plan_stretch"] = prep.reference.plan_stretch
-        ds.attrs["metrics"] = json.dumps(m)
-    return result
+    return m
+
+
+def _signals(prep: Prepared) -> dict[str, str]:
+    return dict(getattr(prep.controller, "signals", {})) if prep.timing.kind >= 0 else {}
+
+
+def collect(prep: Prepared) -> Result:
+    """The :class:`Result` of a run that :func:`run` has finished: dataset, status, metrics."""
+    sc = prep.scenario
+    status, reason, counters, n = _ending(prep)
+    data, units = _columns(sc, n, prep.logs, _signals(prep), prep.reference.load_plan, full=True)
+    metrics = _run_metrics(prep, {"time": prep.logs.t[:n], **data}, counters)
+    message = f"{status.message} Here: {reason}." if reason else status.message
+    return _to_result(sc, status, message, prep.logs.t[:n], data, units, prep.reference.dwells, metrics)
+
+
+def summarize(prep: Prepared) -> Summary:
+    """What :func:`collect` would say of a finished run (the same status, message and
+    metrics), without building its dataset: a few milliseconds less per run, for sweeps."""
+    status, reason, counters, n = _ending(prep)
+    data, _ = _columns(prep.scenario, n, prep.logs, _signals(prep), prep.reference.load_plan, full=False)
+    columns = {"time": prep.logs.t[:n], **data}
+    message = f"{status.message} Here: {reason}." if reason else status.message
+    return Summary(status, message, _run_metrics(prep, columns, counters), columns)
 
 
 def simulate(
@@ -426,16 +466,16 @@ def task_verdict(status: SimStatus, counters: dict[str, float], limits: Limits) 
     return status
 
 
-def _to_result(
+def _columns(
     sc: Scenario,
-    status: SimStatus,
     n: int,
     logs: Logs,
     signals: dict[str, str],
-    dwells: tuple[tuple[float, float], ...],
-    counters: dict[str, float],
-    load_plan: Reference | None = None,
-) -> Result:
+    load_plan: Reference | None,
+    full: bool,
+) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """The logged signals by name and their units; ``full``: with the hook-frame angles and
+    the estimate's standard deviations (which no metric reads)."""
     (
         t_log,
         x_log,
@@ -467,13 +507,15 @@ def _to_result(
         for i, name in enumerate(ix.STATE_NAMES):
             data[f"{name}_est"] = xh_log[:, i]
             units[f"{name}_est"] = ix.STATE.units[name]
-        for i, (name, unit) in enumerate(ESTIMATE_UNITS.items()):
-            data[f"{name}_sd"] = np.sqrt(np.maximum(pd_log[:, i], 0.0))
-            units[f"{name}_sd"] = unit
+        if full:
+            for i, (name, unit) in enumerate(ESTIMATE_UNITS.items()):
+                data[f"{name}_sd"] = np.sqrt(np.maximum(pd_log[:, i], 0.0))
+                units[f"{name}_sd"] = unit
     if sc.params.load_attached:
-        hook = to_hook_angles(x_log)
-        for i, name in enumerate(("phiL_H", "thetaL_H", "dphiL_H", "dthetaL_H")):
-            data[name] = hook[:, i]
+        if full:
+            hook = to_hook_angles(x_log)
+            for i, name in enumerate(("phiL_H", "thetaL_H", "dphiL_H", "dthetaL_H")):
+                data[name] = hook[:, i]
         data["tension"] = cab_log[:, 0]
         data["cable_state"] = cab_log[:, 1]
         for i, c in enumerate("xyz"):
@@ -495,18 +537,30 @@ def _to_result(
             data[f"{c}L_plan"] = planned[:, i]
             data[f"v{c}L_plan"] = planned[:, 4 + i]
             data[f"a{c}L_plan"] = planned[:, 8 + i]
+    return data, units
+
+
+def _to_result(
+    sc: Scenario,
+    status: SimStatus,
+    message: str,
+    t_log: np.ndarray,
+    data: dict[str, np.ndarray],
+    units: dict[str, str],
+    dwells: tuple[tuple[float, float], ...],
+    metrics: dict[str, float],
+) -> Result:
     ds = xr.Dataset(
         {k: ("time", v, {"units": units.get(k, "")}) for k, v in data.items()},
         coords={"time": ("time", t_log, {"units": "s"})},
         attrs={
             "status": status.name,
-            "status_message": status.message,
+            "status_message": message,
             "params": json.dumps(sc.params.model_dump()),
             "scenario": sc.model_dump_json(),
             "slung_version": _version(),
             "dwells": json.dumps([list(d) for d in dwells]),
+            "metrics": json.dumps(metrics),
         },
     )
-    m = compute_metrics(ds, sc.params, dwells, counters)
-    ds.attrs["metrics"] = json.dumps(m)
     return Result(ds)

@@ -54,8 +54,10 @@ def chunks(n_runs: int, size: int) -> list[range]:
 
 def run_one(spec: SweepSpec, base: dict[str, Any], i: int, trace_t: np.ndarray) -> dict[str, Any]:
     """Run ``i``: status, message, metrics and (on ``trace_t``) its traces; an exception is
-    its status (ERROR), never the sweep's end."""
-    from slung.simulation import simulate
+    its status (ERROR), never the sweep's end. A single-vehicle run is ``slung.simulate``'s
+    prepare and loop with :func:`~slung.simulation.run.summarize` (its status, message and
+    metrics, without the dataset nobody keeps)."""
+    from slung.simulation.run import prepare, run, summarize
 
     sc = scenario_of(spec, i, base)
     try:
@@ -63,21 +65,20 @@ def run_one(spec: SweepSpec, base: dict[str, Any], i: int, trace_t: np.ndarray) 
             from slung.coop import simulate_coop
 
             r = simulate_coop(sc)
+            status, message, raw, columns = int(r.status), r.message, r.metrics(), r.dataset
         else:
-            r = simulate(sc)
+            s = summarize(run(prepare(sc)))
+            status, message, raw, columns = int(s.status), s.message, s.metrics, s.columns
     except Exception as exc:
         return {"status": ERROR, "message": f"{type(exc).__name__}: {exc}", "metrics": {}}
-    metrics = {
-        k: (np.nan if v is None else float(v)) for k, v in r.metrics().items() if not isinstance(v, str)
-    }
-    out: dict[str, Any] = {"status": int(r.status), "message": r.message, "metrics": metrics}
+    metrics = {k: (np.nan if v is None else float(v)) for k, v in raw.items() if not isinstance(v, str)}
+    out: dict[str, Any] = {"status": status, "message": message, "metrics": metrics}
     if trace_t.size:
-        ds = r.dataset
-        t = ds.time.values
+        t = np.asarray(columns["time"])
         out["traces"] = {
-            v: np.interp(trace_t, t, ds[v].values, right=np.nan).astype(np.float32)
+            v: np.interp(trace_t, t, np.asarray(columns[v]), right=np.nan).astype(np.float32)
             for v in TRACE_VARS
-            if v in ds and ds[v].dims == ("time",)
+            if v in columns and np.shape(columns[v]) == t.shape
         }
     return out
 
