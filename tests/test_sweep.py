@@ -282,3 +282,28 @@ def test_the_robustness_table_names_each_setting_by_its_label():
     md, _ = robustness_tables(ds, "antiswing", 2, ["swing_rms"])
     rows = [r.split(" | ")[0].strip("| ") for r in md.splitlines()[2:]]
     assert rows == ["off", "zvd"] and "{" not in md
+
+
+def test_a_store_of_the_first_layout_reads_the_same(tmp_path, reference):
+    """Chunk files pack their metrics and traces (layout 2); a store written before, one
+    variable per metric and trace, still loads to the same dataset, and so does a mix."""
+    out = tmp_path / "old"
+    run_sweep(_spec(output={"trace_rate": 10.0, "chunk": 3}), out, threads=2)
+    paths = sorted((out / "chunks").glob("chunk-*.nc"))
+    assert len(paths) == 2
+    with xr.open_dataset(paths[0], engine="h5netcdf") as ds:
+        ds = ds.load()
+    assert ds.attrs["layout"] == 2 and ds["metric_value"].dims == ("run", "metric")
+    old = ds.drop_vars(["metric_value", "trace", "metric", "trace_var"])
+    for j, name in enumerate(ds["metric"].values):
+        old[str(name)] = ("run", ds["metric_value"].values[:, j])
+    for j, v in enumerate(ds["trace_var"].values):
+        old[f"trace_{v}"] = (("run", "trace_time"), ds["trace"].values[:, j])
+    old.attrs = {"sweep": ds.attrs["sweep"], "base": ds.attrs["base"]}
+    paths[0].unlink()
+    old.to_netcdf(paths[0], engine="h5netcdf")
+    loaded = load_sweep(out)
+    _same(loaded, reference)
+    assert loaded["antiswing.enabled"].dtype == bool
+    assert loaded["antiswing.enabled"].values.tolist() == reference["antiswing.enabled"].values.tolist()
+    assert loaded["trace_phiL"].dtype == np.float32

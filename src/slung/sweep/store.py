@@ -65,25 +65,44 @@ def done_chunks(out: Path) -> set[int]:
     return {int(p.stem.split("-")[1]) for p in (out / "chunks").glob("chunk-*.nc")}
 
 
+LAYOUT = 2
+"""The chunk files' layout: 2 packs the metrics into one (run, metric) variable and the traces
+into one (run, trace_var, trace_time) variable (a few variables a file instead of one per
+metric and trace: about 6x faster to write and read); 1, the layout before, is still read."""
+
+
 def chunk_dataset(chunk: dict[str, Any], spec: SweepSpec) -> xr.Dataset:
-    """A chunk's arrays as a dataset with a ``run`` dimension."""
+    """A chunk's arrays as a dataset with a ``run`` dimension, in the packed LAYOUT: status,
+    ok, message, ``metric_value`` (run, metric) and ``trace`` (run, trace_var, trace_time)
+    [float32]; the overrides as coordinates."""
     run = chunk["run"]
+    names = list(chunk["metrics"])
+    values = np.stack([chunk["metrics"][n] for n in names], axis=1) if names else np.zeros((len(run), 0))
     data: dict[str, Any] = {
         "status": ("run", np.array([_status_name(int(c)) for c in chunk["status"]], dtype=object)),
         "ok": ("run", np.array([int(c) >= 0 and SimStatus(int(c)).ok for c in chunk["status"]])),
         "message": ("run", np.array(chunk["message"], dtype=object)),
+        "metric_value": (("run", "metric"), values.astype(float)),
     }
-    for name, values in chunk["metrics"].items():
-        data[name] = ("run", values, {"units": UNITS.get(name, "")})
-    coords: dict[str, Any] = {"run": ("run", run)}
-    for key, values in chunk["overrides"].items():
-        arr = np.array(values)
+    coords: dict[str, Any] = {"run": ("run", run), "metric": ("metric", np.array(names, dtype=object))}
+    for key, vals in chunk["overrides"].items():
+        arr = np.array(vals)
         coords[key] = ("run", arr.astype(object) if arr.dtype.kind in "UO" else arr)
     if chunk["traces"]:
+        tv = list(chunk["traces"])
         coords["trace_time"] = ("trace_time", chunk["trace_time"], {"units": "s"})
-        for v, arr in chunk["traces"].items():
-            data[f"trace_{v}"] = (("run", "trace_time"), arr, {"units": RESULT_UNITS.get(v, "")})
-    return xr.Dataset(data, coords=coords, attrs={"sweep": spec.name, "base": spec.base})
+        coords["trace_var"] = ("trace_var", np.array(tv, dtype=object))
+        data["trace"] = (
+            ("run", "trace_var", "trace_time"),
+            np.stack([chunk["traces"][v] for v in tv], axis=1),
+        )
+    attrs = {
+        "sweep": spec.name,
+        "base": spec.base,
+        "layout": LAYOUT,
+        "keys": json.dumps(list(chunk["overrides"])),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def write_chunk(out: Path, k: int, ds: xr.Dataset) -> None:
@@ -94,24 +113,94 @@ def write_chunk(out: Path, k: int, ds: xr.Dataset) -> None:
     os.replace(tmp, path)
 
 
+def _read_packed(path: Path) -> dict[str, Any] | None:
+    """A chunk file of the packed LAYOUT read straight through h5py (no per-variable decoding
+    machinery: a few ms a file), as plain arrays; None for a file of another layout."""
+    import h5py
+
+    def arr(d: h5py.Dataset) -> np.ndarray:
+        if h5py.check_string_dtype(d.dtype) is not None:
+            return np.array(d.asstr()[()], dtype=object)
+        a = d[()]
+        return a.astype(bool) if d.attrs.get("dtype") in ("bool", b"bool") else a
+
+    with h5py.File(path, "r") as f:
+        if int(np.ravel(f.attrs.get("layout", 1))[0]) != LAYOUT:
+            return None
+        keys = json.loads(f.attrs["keys"])
+        out = {name: arr(f[name]) for name in ("run", "status", "ok", "message", "metric_value", "metric")}
+        out["overrides"] = {k: arr(f[k]) for k in keys}
+        if "trace" in f:
+            out.update(trace=arr(f["trace"]), trace_var=arr(f["trace_var"]), trace_time=arr(f["trace_time"]))
+    return out
+
+
+def _read_layout1(path: Path, keys: list[str]) -> dict[str, Any]:
+    """A chunk file of the first layout (one variable per metric and trace) as plain arrays."""
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        ds = ds.load()
+    fixed = {"status", "ok", "message"}
+    metrics = [n for n in ds.data_vars if n not in fixed and not n.startswith("trace_")]
+    traces = [n[len("trace_") :] for n in ds.data_vars if n.startswith("trace_")]
+    out: dict[str, Any] = {n: ds[n].values for n in ("run", "status", "ok", "message")}
+    out["metric"] = np.array(metrics, dtype=object)
+    out["metric_value"] = (
+        np.stack([ds[n].values for n in metrics], axis=1) if metrics else np.zeros((ds.sizes["run"], 0))
+    )
+    out["overrides"] = {k: ds[k].values for k in keys}
+    if traces:
+        out["trace_var"] = np.array(traces, dtype=object)
+        out["trace"] = np.stack([ds[f"trace_{v}"].values for v in traces], axis=1)
+        out["trace_time"] = ds["trace_time"].values
+    return out
+
+
 def load_sweep(out: str | Path) -> xr.Dataset:
     """The stored runs of a sweep as one dataset (``run`` dimension; the overrides as
-    coordinates; status, ok, message and every metric as variables; ``trace_*`` when kept)."""
+    coordinates; status, ok, message and every metric as variables; ``trace_*`` (run,
+    trace_time) [float32] when kept), sorted by run."""
     out = Path(out)
     if not (out / "sweep.json").exists():
         raise ScenarioError(f"{out}: not a sweep store (no sweep.json)")
+    meta = json.loads((out / "sweep.json").read_text())
+    keys = SweepSpec.model_validate(meta["spec"]).keys
     parts = []
     for path in sorted((out / "chunks").glob("chunk-*.nc")):
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            parts.append(ds.load())
+        parts.append(_read_packed(path) or _read_layout1(path, keys))
     if not parts:
         raise ScenarioError(f"{out}: the sweep has no finished chunks yet")
-    names = set().union(*(p.data_vars for p in parts))
+    order = np.argsort(np.concatenate([p["run"] for p in parts]), kind="stable")
+    cat = lambda name: np.concatenate([p[name] for p in parts])[order]  # noqa: E731
+    names = sorted(set().union(*(p["metric"].tolist() for p in parts)))
+    metric = np.full((order.size, len(names)), np.nan)
+    row = 0
     for p in parts:  # a metric some runs lack (e.g. swing without a load): NaN there
-        for n in names - set(p.data_vars):
-            p[n] = ("run", np.full(p.sizes["run"], np.nan), {"units": UNITS.get(n, "")})
-    meta = json.loads((out / "sweep.json").read_text())
-    ds = xr.concat(parts, dim="run", data_vars="all", coords="different", compat="equals")
-    ds = ds.sortby("run")
+        n = p["run"].size
+        for j, name in enumerate(p["metric"].tolist()):
+            metric[row : row + n, names.index(name)] = p["metric_value"][:, j]
+        row += n
+    metric = metric[order]
+    data: dict[str, Any] = {n: ("run", cat(n)) for n in ("status", "ok", "message")}
+    for j, name in enumerate(names):
+        data[name] = ("run", metric[:, j], {"units": UNITS.get(name, "")})
+    coords: dict[str, Any] = {"run": ("run", cat("run"))}
+    for k in keys:
+        coords[k] = ("run", np.concatenate([p["overrides"][k] for p in parts])[order])
+    traced = [p for p in parts if "trace" in p]
+    if traced:
+        tt = traced[0]["trace_time"]
+        coords["trace_time"] = ("trace_time", tt, {"units": "s"})
+        tvars = list(dict.fromkeys(v for p in traced for v in p["trace_var"].tolist()))
+        block = np.full((order.size, len(tvars), tt.size), np.nan, dtype=np.float32)
+        row = 0
+        for p in parts:
+            n = p["run"].size
+            for j, v in enumerate(p.get("trace_var", np.zeros(0)).tolist()):
+                block[row : row + n, tvars.index(v)] = p["trace"][:, j]
+            row += n
+        block = block[order]
+        for j, v in enumerate(tvars):
+            data[f"trace_{v}"] = (("run", "trace_time"), block[:, j], {"units": RESULT_UNITS.get(v, "")})
+    ds = xr.Dataset(data, coords=coords, attrs={"sweep": meta["name"], "base": meta["spec"]["base"]})
     ds.attrs.update(n_runs=meta["n_runs"], complete=int(ds.sizes["run"] == meta["n_runs"]))
     return ds
