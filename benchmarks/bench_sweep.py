@@ -46,6 +46,23 @@ def timed(s: SweepSpec, repeats: int = 1, **kw) -> float:
     return best
 
 
+def loop_alone(s: SweepSpec, threads: int, repeats: int = 2) -> float:
+    """Wall time [s] of the compiled loops of the sweep's runs alone in ``threads`` threads:
+    every run prepared beforehand, no result, metrics or store (the ceiling of a sweep)."""
+    from slung._threads import thread_map
+    from slung.simulation.run import prepare, run
+    from slung.sweep.spec import scenario_of
+
+    best = float("inf")
+    base = s.base_data()
+    for _ in range(repeats):
+        preps = [prepare(scenario_of(s, i, base)) for i in range(s.n_runs)]
+        t0 = time.perf_counter()
+        thread_map(run, preps, threads)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     s = spec(100)
@@ -56,6 +73,9 @@ def main() -> None:
     t2 = timed(s, 2, threads=2)
     print(f"  in process, 1 thread   : {steps / t1 / 1e6:5.2f} M steps/s ({t1:5.2f} s for 100 runs)")
     print(f"  in process, 2 threads  : {steps / t2 / 1e6:5.2f} M steps/s ({t2:5.2f} s for 100 runs)")
+    tl = loop_alone(s, 2)
+    print(f"  the loops alone, 2 thr.: {steps / tl / 1e6:5.2f} M steps/s ({tl:5.2f} s): the sweep end to end")
+    print(f"                           is {tl / t2:.2f}x the compiled loops alone")
     try:
         import distributed  # noqa: F401
     except ImportError:

@@ -9,6 +9,7 @@ typed in, and maps thrusts to (u, tau_p, tau_q, tau_r) (the order of INPUT_NAMES
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -46,6 +47,11 @@ def mixer_matrix(l: float, d: float) -> np.ndarray:
     Column i is (1, r_i x e3, -s_i d): the force along +z_B, its moment about the CG and the
     rotor's reaction torque. Equals eq. 4.12 (rows reordered, columns as thrusts, U6).
     """
+    return _mixer(float(l), float(d)).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _mixer(l: float, d: float) -> np.ndarray:
     r = rotor_positions(l)
     e3 = np.array([0.0, 0.0, 1.0])
     gamma = np.empty((4, 4))
