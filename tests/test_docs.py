@@ -4,7 +4,8 @@
 - ``toml``: parsed, and validated as what it is (a scenario, a sweep, or a scenario's table
   merged into a bundled scenario);
 - ``bash``: every ``slung`` command is parsed by the real CLI (a wrong option or subcommand
-  fails), and those that take seconds are run in the scratch folder; the install and test
+  fails), and those that take seconds are run in the scratch folder; ``dask scheduler`` and
+  ``dask worker`` commands are parsed by Dask's own; the install and test
   commands are those CI runs (``.ci/run``), the scripts they name exist.
 
 The pages' placeholder files are the docs' own examples: ``my-scenario.toml`` is the scenario of
@@ -123,6 +124,14 @@ def _check_bash(code: str) -> None:
                 assert res.exit_code == 0, (command, res.output)
         elif words[0] in ("pip", "pytest", "ruff"):  # the installs and checks CI runs
             assert command in ci or words[0] == "ruff" or "-e" in words, command
+        elif words[:2] in (
+            ["dask", "scheduler"],
+            ["dask", "worker"],
+        ):  # a cluster recipe: Dask's own CLI parses it
+            from distributed.cli.dask_scheduler import main as scheduler
+            from distributed.cli.dask_worker import main as worker
+
+            (scheduler if words[1] == "scheduler" else worker).make_context(command, words[2:])
         elif words[0] == "python" or words[0].startswith("NUMBA_"):
             script = next((w for w in words if w.endswith(".py")), None)
             assert script is None or (ROOT / script).exists(), command
@@ -152,6 +161,8 @@ def test_a_wrong_option_in_a_documented_command_fails_the_parse():
         _parse(["run", "hover", "--nope"])
     with pytest.raises(Exception, match="nope"):
         _parse(["tune", "nope"])
+    with pytest.raises(Exception, match="--nwork"):  # a cluster recipe's Dask command too
+        _check_bash("dask worker tcp://head:8786 --nwork 16")
 
 
 def test_the_field_reference_of_docs_scenarios_is_the_schemas():

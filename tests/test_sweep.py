@@ -307,3 +307,35 @@ def test_a_store_of_the_first_layout_reads_the_same(tmp_path, reference):
     assert loaded["antiswing.enabled"].dtype == bool
     assert loaded["antiswing.enabled"].values.tolist() == reference["antiswing.enabled"].values.tolist()
     assert loaded["trace_phiL"].dtype == np.float32
+
+
+def test_the_slurm_example_asks_for_one_single_threaded_worker_per_core_with_its_budget(capsys):
+    """examples/sweep_on_slurm.py (docs/sweeps.md's cluster recipe): a node's job is one worker
+    process per core with the per-core memory budget; without dask-jobqueue it says what to
+    install, exit 2; a bad budget is one line, exit 2."""
+    import importlib.util
+
+    path = Path(__file__).parents[1] / "examples" / "sweep_on_slurm.py"
+    mod_spec = importlib.util.spec_from_file_location("sweep_on_slurm", path)
+    example = importlib.util.module_from_spec(mod_spec)
+    mod_spec.loader.exec_module(example)
+    opts = example.cluster_options(16, "1GiB", "02:00:00", "compute")
+    assert opts == {
+        "cores": 16,
+        "processes": 16,
+        "memory": "16GiB",
+        "walltime": "02:00:00",
+        "queue": "compute",
+    }
+    assert example.cluster_options(4, "800MiB", "01:00:00", None)["memory"] == "3200MiB"
+    assert example.main([str(SMALL), "out", "--memory-per-core", "lots"]) == 2
+    assert "--memory-per-core must be like 1GiB" in capsys.readouterr().err
+    try:
+        import dask_jobqueue  # noqa: F401
+    except ImportError:
+        assert example.main([str(SMALL), "out", "--print-job-script"]) == 2
+        assert "pip install dask-jobqueue" in capsys.readouterr().err
+    else:
+        assert example.main([str(SMALL), "out", "--cores", "4", "--print-job-script"]) == 0
+        script = capsys.readouterr().out
+        assert "--nworkers 4" in script and "--nthreads 1" in script and "--memory-limit 1.00GiB" in script
