@@ -135,6 +135,21 @@ def test_closed_loop_root_matches_its_simulation(k, tau_frac, velocity):
     assert decay_rate(t, z[:, 6], 5.0) == pytest.approx(root.real, rel=0.1)
 
 
+def test_the_rightmost_root_does_not_depend_on_the_seeds_discretization():
+    """closed_loop_root seeds Newton with 12 Chebyshev nodes (ROOT_CHEB): the refined root is the
+    one 24 nodes give, across k, tau and both settings, to 1e-12 (a coarser seed that fell in
+    another root's basin would move it by far more)."""
+    from slung.analysis.antiswing import ROOT_CHEB, closed_loop_roots
+
+    p = Params()
+    assert ROOT_CHEB < 24
+    for velocity in (False, True):
+        for k in (0.0, 0.3, 0.6):
+            for f in (0.05, 0.3, 0.6):
+                fine = closed_loop_roots(k, f * p.T_L, velocity, p, count=4, n_cheb=24)[0]
+                assert abs(closed_loop_root(k, f * p.T_L, velocity, p) - fine) < 1e-12, (k, f, velocity)
+
+
 def test_closed_loop_root_predicts_the_measured_change_in_damping(runs):
     """(b) says the thesis preset damps less and the default more than no anti-swing;
     the full nonlinear flights agree, and the decay rates match to 10 %."""

@@ -220,21 +220,30 @@ def _refine(A0: np.ndarray, A1: np.ndarray, tau: float, s: complex) -> complex:
     return _newton(f_df, s, 30)
 
 
+ROOT_CHEB = 12
+"""Chebyshev nodes of the discretization that seeds :func:`closed_loop_root`'s Newton refinement.
+The seeds need only lie in the right root's basin: over the stability chart's whole grid (k and
+tau / T_L in 0..0.6, 16 x 16, both settings) the refined rightmost root with 12 nodes equals the
+one with 24 to 1e-15, at a quarter of the cost (an eigenvalue problem of 104 instead of 200
+unknowns; tested)."""
+
+
 def closed_loop_root(
     k: float, tau: float, velocity: bool, params: Params | None = None, gains: FLCGains | None = None
 ) -> complex:
     """Rightmost characteristic root of the linearized planar closed loop (b) [1/s]."""
-    return closed_loop_roots(k, tau, velocity, params, gains, count=4)[0]
+    return closed_loop_roots(k, tau, velocity, params, gains, count=4, n_cheb=ROOT_CHEB)[0]
 
 
 def closed_loop_roots(
     k: float, tau: float, velocity: bool, params: Params | None = None, gains: FLCGains | None = None,
-    count: int = 8,
+    count: int = 8, n_cheb: int = 24,
 ) -> list[complex]:  # fmt: skip
-    """The ``count`` rightmost characteristic roots of (b), refined, rightmost first [1/s]."""
+    """The ``count`` rightmost characteristic roots of (b), refined, rightmost first [1/s];
+    ``n_cheb``: nodes of the delay's discretization that seeds the refinement."""
     params = params or Params()
     A0, A1 = closed_loop_matrices(k, velocity, params, gains)
-    best = sorted(_delay_roots(A0, A1, tau), key=lambda r: -r.real)[:count]
+    best = sorted(_delay_roots(A0, A1, tau, n_cheb), key=lambda r: -r.real)[:count]
     refined = [complex(_refine(A0, A1, tau, r)) if tau > 0 else complex(r) for r in best]
     return sorted(refined, key=lambda r: -r.real)
 
