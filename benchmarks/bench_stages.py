@@ -20,7 +20,7 @@ from slung.plant.coupled import deriv_h
 from slung.plant.integrate import rk4_step
 from slung.plant.rotors import net_rotor_momentum
 from slung.scenarios.schema import load
-from slung.simulation.loop import _log, run_loop
+from slung.simulation.loop import _log
 from slung.simulation.run import prepare, run
 from slung.trajectory.segments import evaluate_into
 

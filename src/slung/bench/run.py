@@ -1,7 +1,8 @@
 """Flying the bench: every entrant on every task it enters, in threads, into one dataset.
 
-Each scenario task is exactly ``slung.simulate`` of the entrant's scenario (the compiled loop
-releases the GIL, so tasks fly in parallel, as in a sweep); an env task is one Gymnasium
+Each scenario task is ``slung.simulate``'s numbers for the entrant's scenario (prepare, the
+compiled loop, then ``summarize``: the same status and metrics without building the dataset;
+the loop releases the GIL, so tasks fly in parallel, as in a sweep); an env task is one Gymnasium
 episode of the entrant's policy. A scenario the schema refuses for this entrant (a plan it
 cannot fly, say) is the task's status ``REFUSED`` with its one-line reason, not the bench's end.
 """
