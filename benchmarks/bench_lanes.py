@@ -14,10 +14,10 @@ from __future__ import annotations
 import inspect
 import re
 import textwrap
-import time
 
 import numba
 import numpy as np
+from bench_engine import _best  # the best of five wall times (this folder's own helper)
 from numba import njit
 
 from slung.params import Params
@@ -104,15 +104,6 @@ def _states(lanes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     U = np.repeat(hover_input(pr)[:, None], lanes, axis=1) * rng.uniform(0.98, 1.02, (4, lanes))
     H = np.array([net_rotor_momentum(p, *U[:, l]) for l in range(lanes)])
     return p, X, np.ascontiguousarray(U), H
-
-
-def _best(fn, repeats: int = 5) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def _measure(rk4_lanes, lanes: int) -> tuple[float, float, float]:
