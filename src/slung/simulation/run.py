@@ -376,7 +376,8 @@ class Summary:
 
 
 def _ending(prep: Prepared) -> tuple[SimStatus, str, dict[str, float], int]:
-    """(status, the delivery's reason or "", the engine's counters [s], logged samples)."""
+    """(status, its message (with the delivery's reason), the engine's counters [s], logged
+    samples)."""
     sc, ctrl, es, logs = prep.scenario, prep.controller, prep.state.es, prep.logs
     dt = prep.timing.dt
     n = int(es[ES_NLOG])
@@ -391,7 +392,8 @@ def _ending(prep: Prepared) -> tuple[SimStatus, str, dict[str, float], int]:
     }
     status = task_verdict(status, counters, sc.limits)
     status, reason = delivery_verdict(sc, status, prep.state.cs)
-    return status, reason, counters, n
+    message = f"{status.message} Here: {reason}." if reason else status.message
+    return status, message, counters, n
 
 
 def _run_metrics(
@@ -415,20 +417,18 @@ def _signals(prep: Prepared) -> dict[str, str]:
 def collect(prep: Prepared) -> Result:
     """The :class:`Result` of a run that :func:`run` has finished: dataset, status, metrics."""
     sc = prep.scenario
-    status, reason, counters, n = _ending(prep)
+    status, message, counters, n = _ending(prep)
     data, units = _columns(sc, n, prep.logs, _signals(prep), prep.reference.load_plan, full=True)
     metrics = _run_metrics(prep, {"time": prep.logs.t[:n], **data}, counters)
-    message = f"{status.message} Here: {reason}." if reason else status.message
     return _to_result(sc, status, message, prep.logs.t[:n], data, units, prep.reference.dwells, metrics)
 
 
 def summarize(prep: Prepared) -> Summary:
     """What :func:`collect` would say of a finished run (the same status, message and
     metrics), without building its dataset: a few milliseconds less per run, for sweeps."""
-    status, reason, counters, n = _ending(prep)
+    status, message, counters, n = _ending(prep)
     data, _ = _columns(prep.scenario, n, prep.logs, _signals(prep), prep.reference.load_plan, full=False)
     columns = {"time": prep.logs.t[:n], **data}
-    message = f"{status.message} Here: {reason}." if reason else status.message
     return Summary(status, message, _run_metrics(prep, columns, counters), columns)
 
 
