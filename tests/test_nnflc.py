@@ -218,3 +218,50 @@ def test_the_climb_feedforward_takes_the_reference_s_vertical_inertia_off_the_ne
         window = (r.time >= 1.0) & (r.time < 8.0)
         peaks[climb] = float(np.max(np.abs(r["z"] - r["z_ref"])[window]))
     assert peaks[True] < 0.012 and peaks[False] > 2.5 * peaks[True]
+
+
+def _bench_task(family: str, seed: int, controller: dict) -> slung.Result:
+    from slung.bench.families import FAMILIES, task_rng
+
+    data = FAMILIES[family].draw(task_rng(family, seed))  # a tuning seed of the bench
+    nominal = data.get("controller", {}).get("nominal")
+    data["controller"] = {**controller, **({"nominal": nominal} if nominal else {})}
+    return slung.simulate(Scenario.from_dict(data))
+
+
+def test_the_nominal_model_with_learning_off_is_the_flc_exactly():
+    """``model = "nominal"`` is the FLC's law plus the network's output: frozen at W = 0 and with
+    the FLC's outer loop (mass from the model), the flight is the FLC's bit for bit (a heavy
+    transport task of the bench: 0.55 kg on 0.6 m, two legs)."""
+    flc = _bench_task("transport", 2, {"kind": "flc"})
+    frozen = {"mass_free_outer": False, "nn": {"model": "nominal", "learning": "off"}}
+    aug = _bench_task("transport", 2, {"kind": "nnflc", "gains": frozen})
+    assert flc.status is SimStatus.COMPLETED and aug.status is SimStatus.COMPLETED
+    for name in ("x", "y", "z", "phi", "theta", "psi", "phiL", "thetaL", "T1", "T2", "T3", "T4"):
+        np.testing.assert_array_equal(aug[name], flc[name], err_msg=name)
+    learning = _bench_task("transport", 2, {"kind": "nnflc", "gains": {**frozen, "nn": {"model": "nominal"}}})
+    assert not np.array_equal(learning["x"], flc["x"])  # the network does act when it learns
+
+
+def test_the_augmented_network_carries_an_unmodelled_load_that_the_flc_and_its_frozen_self_lose():
+    """A 1.41 kg load the controller's model does not have (bench task unmodelled-load 9): the FLC
+    and the augmented NN-FLC with learning off sag off the track (TRACKING_LOST, RMS about 1 m);
+    learning, the network takes the load's weight and pull (RMS 0.026 m measured)."""
+    flc = _bench_task("unmodelled-load", 9, {"kind": "flc"})
+    runs = {}
+    for learning in ("off", "full"):
+        gains = {"nn": {"model": "nominal", "learning": learning}}
+        runs[learning] = _bench_task("unmodelled-load", 9, {"kind": "nnflc", "gains": gains})
+    assert flc.status is SimStatus.TRACKING_LOST
+    assert runs["off"].status is SimStatus.TRACKING_LOST
+    assert runs["full"].status is SimStatus.COMPLETED
+    assert runs["full"].metrics()["rms_error"] < 0.04
+    assert float(runs["full"]["W_norm"].max()) < 10.0
+
+
+def test_an_unknown_model_is_refused_in_one_line():
+    data = load("square-nnflc").model_dump()
+    data["controller"] = {"kind": "nnflc", "gains": {"nn": {"model": "exact"}}}
+    with pytest.raises(slung.ScenarioError) as err:
+        Scenario.from_dict(data)
+    assert "model" in str(err.value).splitlines()[0]

@@ -164,6 +164,8 @@ def _coop(kind: str) -> Callable[[dict[str, Any]], dict[str, Any]]:
     return apply
 
 
+NNFLC_AUG_GAINS = {"nn": {"model": "nominal"}}
+"""The NN-FLC as an augmentation of the FLC (docs/controllers.md)."""
 _flc = _controller("flc")
 _nnflc = _controller("nnflc")
 ENTRANTS: dict[str, Entrant] = {
@@ -184,6 +186,11 @@ ENTRANTS: dict[str, Entrant] = {
             "flc-wind", "the FLC with its wind gains (docs/wind.md)", _controller("flc", gains=WIND_GAINS)
         ),
         Entrant("nnflc", "the NN-FLC (online network on the FLC)", _nnflc),
+        Entrant(
+            "nnflc-aug",
+            "the NN-FLC on the FLC's nominal model, its network learning the model's error",
+            _controller("nnflc", gains=NNFLC_AUG_GAINS),
+        ),
         Entrant(
             "flc-tdf", "the FLC with the default delayed feedback", _with(_flc, antiswing={"enabled": True})
         ),

@@ -338,12 +338,12 @@ def yaw_filter(c: np.ndarray, state: np.ndarray, i: int, psi_ref: float) -> tupl
 
 
 @njit(cache=True, error_model="numpy")
-def gyro_momentum(c: np.ndarray, state: np.ndarray) -> float:
-    """Net rotor momentum h [kg m^2/s] from the previous thrusts (eqs 4.12-4.13, U5); a negative
-    thrust (reversible rotor) spins backwards."""
+def gyro_momentum(c: np.ndarray, state: np.ndarray, i0: int = S_TPREV) -> float:
+    """Net rotor momentum h [kg m^2/s] from the previous thrusts (eqs 4.12-4.13, U5), stored from
+    ``state[i0]``; a negative thrust (reversible rotor) spins backwards."""
     h = 0.0
     for i in range(4):
-        t = state[S_TPREV + i]
+        t = state[i0 + i]
         if t > 0.0:
             h += c[F_SPIN + i] * math.sqrt(t / c[F_B])
         elif t < 0.0:
@@ -369,13 +369,14 @@ def euler_rates(x: np.ndarray) -> tuple[float, float, float, float, float, float
 
 
 @njit(cache=True, error_model="numpy")
-def remember_thrusts(c: np.ndarray, state: np.ndarray, cmd: np.ndarray) -> None:
-    """Store the thrusts the command implies (clipped like the mixer) for the gyro estimate."""
+def remember_thrusts(c: np.ndarray, state: np.ndarray, cmd: np.ndarray, i0: int = S_TPREV) -> None:
+    """Store the thrusts the command implies (clipped like the mixer) for the gyro estimate,
+    from ``state[i0]``."""
     for i in range(4):
         t = 0.0
         for j in range(4):
             t += c[F_GINV + 4 * i + j] * cmd[j]
-        state[S_TPREV + i] = min(max(t, 0.0), c[F_TMAX])
+        state[i0 + i] = min(max(t, 0.0), c[F_TMAX])
 
 
 @njit(cache=True, error_model="numpy")

@@ -28,6 +28,13 @@ under rotor lag or sensor noise). The outer loop's tilt inversion (eq. 4.19) nee
 ratio M / u, which near hover is 1 / g whatever the mass: with ``mass_free_outer`` (default)
 it uses that; the small drag compensation k_t v of the outer loop uses the nominal k_t.
 No inertias, rotational drag or gyroscopic terms.
+
+With ``model = "nominal"`` (a product extension, the bench's ``nnflc-aug``) the inner loop is
+instead the FLC's own law on its nominal model (eq. 4.18: inertias, Coriolis, drag, gyroscopic
+term, M g, M z_ref_dd) with the network's output and robust term added to its generalized
+input, so the network learns the model's error; the outer loop then gets this sample's thrust
+from the FLC's altitude law with the network's previous z output. Frozen at W = 0 with
+``mass_free_outer`` off it is the FLC exactly.
 """
 
 from __future__ import annotations
@@ -70,6 +77,7 @@ NNFLC_PARAMS = flc.FLC_PARAMS.extend(
         ("learning", 1, "-"),  # mode (LEARNING), 0: off
         ("hover_feedforward", 1, "-"),  # flag: add M g to nu_z
         ("climb_feedforward", 1, "-"),  # flag: and M z_ref_dd with it
+        ("model", 1, "-"),  # flag: the FLC's nominal model terms, the network learning their error
         ("outer", 1, "-"),  # flag: the outer network flies
         ("hidden_outer", 1, "-"),
         ("G_outer", 1, "-"),
@@ -86,7 +94,7 @@ NNFLC_PARAMS = flc.FLC_PARAMS.extend(
 (N_OUTER, N_LO, N_GO, N_KAPPAO, N_OEVERY) = NNFLC_PARAMS.at(
     "outer", "hidden_outer", "G_outer", "kappa_outer", "outer_every"
 )
-N_CFF = NNFLC_PARAMS.at("climb_feedforward")
+N_CFF, N_MODEL = NNFLC_PARAMS.at("climb_feedforward", "model")
 N_FC, N_FCO = NNFLC_PARAMS.at("F", "F_outer")  # the output rates, N_FCO = N_FC + N_OUT
 NCP_NN = NNFLC_PARAMS.size
 
@@ -103,6 +111,8 @@ NNFLC_STATE = Layout(
         ("ax_outer", 1, "m/s^2"),  # the outer network's last outputs
         ("ay_outer", 1, "m/s^2"),
         ("outer_count", 1, "-"),  # the outer network's sample counter
+        ("T_prev", 4, "N"),  # with the nominal model: the previous thrusts (gyroscopic estimate)
+        ("nn_z_prev", 1, "N"),  # with the nominal model: the previous z output of the network
     ],
 )
 """The NN-FLC's fixed state; the networks' blocks (:func:`_block`, sized by the hidden layers)
@@ -110,6 +120,7 @@ follow from S_V."""
 S_INIT, S_PHIF, S_DPHIF, S_THF, S_DTHF = NNFLC_STATE.at("init", "phi_f", "dphi_f", "theta_f", "dtheta_f")
 S_UPREV, S_PSIF, S_DPSIF, S_NUZPREV = NNFLC_STATE.at("u_prev", "psi_f", "dpsi_f", "nu_z_prev")
 S_AXO, S_AYO, S_OCOUNT = NNFLC_STATE.at("ax_outer", "ay_outer", "outer_count")
+S_TPREV_NN, S_NNZPREV = NNFLC_STATE.at("T_prev", "nn_z_prev")
 S_V = NNFLC_STATE.size
 
 
@@ -158,6 +169,14 @@ class NNGains(BaseModel):
         description=(
             "with the hover thrust, add M z_ref_dd (nominal mass x the reference's vertical "
             "acceleration), so the network need not learn each climb's inertia (off in the thesis)"
+        ),
+    )
+    model: Literal["none", "nominal"] = Field(
+        "none",
+        description=(
+            "none: the thesis's model-free inner loop (the network learns all of f(x)); nominal: "
+            "the FLC's inner loop on the nominal model, the network learning its error (an "
+            "augmentation, not the thesis's; the feed-forwards are then the model's)"
         ),
     )
     outer: bool = Field(
@@ -228,7 +247,13 @@ def nnflc_step(
     # loop uses the previous sample's (the exact tilt form needs nu_z, C3)
     # the outer network's demand is the previous sample's (its inputs need this sample's state only,
     # but the inner network needs phi_d, theta_d first): a 1-sample delay
-    phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV], s[S_AXO], s[S_AYO])
+    model = c[N_MODEL] != 0.0
+    if model:  # the FLC's altitude law with the network's previous z output: the thrust now
+        nu_z_o = flc.altitude_force(c, x, ref, sign, s[S_NNZPREV])
+        u_o = max(nu_z_o / (math.cos(x[ix.PHI]) * math.cos(x[ix.THETA])), c[flc.F_UMIN])
+        phi_d, theta_d = flc.outer_loop(c, x, ref, u_o, nu_z_o, s[S_AXO], s[S_AYO])
+    else:
+        phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV], s[S_AXO], s[S_AYO])
     if s[S_INIT] == 0.0:
         s[S_INIT] = 1.0
         s[S_PHIF] = phi_d
@@ -279,19 +304,36 @@ def nnflc_step(
         for k in range((L + 1) * N_OUT):
             zn += w[k] * w[k]
         robust = c[N_KZ] * (math.sqrt(zn) + c[N_ZB])
-    nu0 = aux[4] + (c[F_KV] + robust) * gam[0]
-    nu1 = aux[5] + (c[F_KV + 1] + robust) * gam[1]
-    nu2 = aux[6] + (c[F_KV + 2] + robust) * gam[2]
-    nu_z = aux[7] + (c[F_KV + 3] + robust) * gam[3]
-    if c[N_FF] != 0.0:
-        nu_z += c[F_M] * c[F_G]
-        if c[N_CFF] != 0.0:  # the nominal model's vertical inertia of the reference (not the thesis's)
-            nu_z += c[F_M] * ref[REF_AZ]
-    # generalized input -> body torques tau_B = W^-T nu_eta, thrust u = nu_z / (c_phi c_theta)
-    cmd[0] = max(nu_z / (cph * cth), 0.0)
-    cmd[1] = nu0
-    cmd[2] = sph * tth * nu0 + cph * nu1 + sph / cth * nu2
-    cmd[3] = cph * tth * nu0 - sph * nu1 + cph / cth * nu2
+    if model:  # the FLC's law (eq. 4.18) with the network's output (and the robust term) added
+        ex0 = aux[4] + robust * gam[0]
+        ex1 = aux[5] + robust * gam[1]
+        ex2 = aux[6] + robust * gam[2]
+        ex_z = aux[7] + robust * gam[3]
+        h = flc.gyro_momentum(c, s, S_TPREV_NN)
+        tau0, tau1, tau2 = flc.attitude_torque(
+            c, x, pf, tf, psf, dpf, dtf, dpsf, ddpf, ddtf, ddpsf, h, sign, ex0, ex1, ex2
+        )
+        nu_z = flc.altitude_force(c, x, ref, sign, ex_z)
+        cmd[0] = max(nu_z / (cph * cth), c[flc.F_UMIN])
+        cmd[1] = tau0
+        cmd[2] = tau1
+        cmd[3] = tau2
+        flc.remember_thrusts(c, s, cmd, S_TPREV_NN)
+        s[S_NNZPREV] = ex_z
+    else:
+        nu0 = aux[4] + (c[F_KV] + robust) * gam[0]
+        nu1 = aux[5] + (c[F_KV + 1] + robust) * gam[1]
+        nu2 = aux[6] + (c[F_KV + 2] + robust) * gam[2]
+        nu_z = aux[7] + (c[F_KV + 3] + robust) * gam[3]
+        if c[N_FF] != 0.0:
+            nu_z += c[F_M] * c[F_G]
+            if c[N_CFF] != 0.0:  # the nominal model's vertical inertia of the reference (not the thesis's)
+                nu_z += c[F_M] * ref[REF_AZ]
+        # generalized input -> body torques tau_B = W^-T nu_eta, thrust u = nu_z / (c_phi c_theta)
+        cmd[0] = max(nu_z / (cph * cth), 0.0)
+        cmd[1] = nu0
+        cmd[2] = sph * tth * nu0 + cph * nu1 + sph / cth * nu2
+        cmd[3] = cph * tth * nu0 - sph * nu1 + cph / cth * nu2
     s[S_UPREV] = cmd[0]
     s[S_NUZPREV] = nu_z
     if c[N_LEARN] != 0.0:
@@ -361,7 +403,8 @@ def _outer_network(
 
 
 class NNFLCController(KernelController):
-    """NN-FLC on the controller's nominal parameters (it uses only M and, optionally, M g)."""
+    """NN-FLC on the controller's nominal parameters (model-free: it uses only M, k_t and,
+    optionally, M g; with ``model = "nominal"`` the FLC's whole model)."""
 
     step_kernel = staticmethod(nnflc_step)
     signals: ClassVar[dict[str, str]] = {
@@ -389,6 +432,7 @@ class NNFLCController(KernelController):
         c[N_LEARN] = LEARNING[nn.learning]
         c[N_FF] = 1.0 if nn.hover_feedforward else 0.0
         c[N_CFF] = 1.0 if nn.climb_feedforward else 0.0
+        c[N_MODEL] = 1.0 if nn.model == "nominal" else 0.0
         c[N_OUTER] = 1.0 if nn.outer else 0.0
         c[N_LO], c[N_GO], c[N_KAPPAO] = nn.hidden_outer, nn.G_outer, nn.kappa_outer
         c[N_OEVERY] = max(1, round(nn.outer_period / self.control_period))  # scenarios: check_timing
