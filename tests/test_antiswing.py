@@ -14,6 +14,7 @@ from slung.analysis import (
     pendulum_response,
     pendulum_root,
 )
+from slung.control.flc import WIND_GAINS
 from slung.scenarios.schema import load
 from slung.simulation.metrics import swing_angle
 
@@ -49,7 +50,7 @@ def _stop_decay(r: slung.Result) -> float:
 
 def test_default_damps_the_swing_after_each_stop(runs):
     """The preset's effect: the after-stop residual (largest swing from 3 s after each stop to
-    the end of the hover, mean over the stops) falls by 64 % (0.292 deg -> 0.106 deg)."""
+    the end of the hover, mean over the stops) falls by 63 % (0.292 deg -> 0.108 deg)."""
     none = runs["none"].metrics()["after_stop_residual"]
     default = runs["default"].metrics()["after_stop_residual"]
     assert runs["default"].status is SimStatus.COMPLETED
@@ -65,7 +66,7 @@ def test_default_settles_within_two_seconds_of_every_stop_and_off_does_not(runs)
 
 def test_default_barely_changes_the_swing_during_transport(runs):
     """Measured honestly, the delayed feedback acts after the stops, not while the load is
-    carried: excess swing (beyond the quasi-static angle) 0.410 -> 0.378 deg, peak ratio
+    carried: excess swing (beyond the quasi-static angle) 0.410 -> 0.381 deg, peak ratio
     1.55 -> 1.45, whole-flight RMS unchanged at its quasi-static floor (docs/antiswing.md)."""
     none, default = runs["none"].metrics(), runs["default"].metrics()
     assert default["excess_swing_rms"] > 0.8 * none["excess_swing_rms"]
@@ -88,9 +89,10 @@ def test_tracking_against_the_nominal_path(runs):
 
 
 def test_correction_is_the_delayed_load_angle():
+    """The thesis's law (eqs 4.42-4.43), the default preset without its washout and fade."""
     data = load("square-flc-load").model_dump()
     data.update(duration=30.0, log_period=0.001)
-    data["antiswing"] = {"enabled": True, "preset": "default"}
+    data["antiswing"] = {"enabled": True, "preset": "default", "washout": 0.0, "fade": False}
     sc = Scenario.from_dict(data)
     r = slung.simulate(sc)
     k, _, tau_frac, _ = sc.antiswing.resolved()
@@ -99,6 +101,106 @@ def test_correction_is_the_delayed_load_angle():
     expected = k * sc.params.L * r["phiL"][: -n or None]
     # (the final sample holds the last control sample's correction, so it is left out)
     assert np.allclose(r["x_cor"][n:-1], expected[:-1], rtol=1e-12, atol=1e-15)
+
+
+def test_the_default_correction_is_the_delayed_washed_out_angle_faded_by_the_amplitude():
+    """A second implementation of the default preset's law in numpy from the logged load state
+    (logged every control sample): the angle less its first-order low-pass (corner 0.1 omega),
+    delayed by tau, times k L, times the fade of the amplitude sqrt(angle^2 + (rate / omega)^2)
+    from 10 to 20 deg; a 3 m/s steady wind on a large drag area drives the load through the
+    fade's band."""
+    data = load("square-flc-load").model_dump()
+    data.update(duration=30.0, log_period=0.001)
+    data["wind"] = {"seed": 0, "steady": [3.0, 0.0, 0.0], "ramp": 1.0}
+    data["params"] = {**data.get("params", {}), "S_L": 0.3, "load_drag": True}
+    data["antiswing"] = {"enabled": True}
+    sc = Scenario.from_dict(data)
+    r = slung.simulate(sc)
+    k, _, tau_frac, _ = sc.antiswing.resolved()
+    lo, hi = sc.antiswing.resolved_fade()
+    p = sc.nominal_params
+    w2 = p.g / p.L
+    c = sc.antiswing.resolved_washout() * np.sqrt(w2) * sc.control_period
+    n = round(tau_frac * p.T_L / sc.control_period)
+    phi, theta, dphi, dtheta = r["phiL"], r["thetaL"], r["dphiL"], r["dthetaL"]
+    lp_phi = np.zeros_like(phi)
+    lp = 0.0
+    for i, v in enumerate(phi):
+        lp += c * (v - lp)
+        lp_phi[i] = lp
+    amp = np.sqrt(phi**2 + theta**2 + (dphi**2 + dtheta**2) / w2)
+    fade = np.clip((hi - amp) / (hi - lo), 0.0, 1.0)
+    expected = k * p.L * (phi - lp_phi)[: -n or None] * fade[n:]
+    assert amp.max() > lo  # the fade acted
+    assert np.allclose(r["x_cor"][n:-1], expected[:-1], rtol=1e-9, atol=1e-12)
+
+
+def test_the_fade_keeps_a_large_swing_out_of_the_feedback_s_limit_cycle():
+    """Released at 30 deg under a 0.84 kg load on 1.1 m (bench transport task 19's): the FLC
+    alone damps it, the delayed feedback without its fade pumps it into a 60-70 deg limit
+    cycle, and with the default fade (10 -> 20 deg) it damps as the FLC's own loop does."""
+
+    def release(antiswing: dict | None) -> float:
+        data = {
+            "duration": 30.0, "log_period": 0.02,
+            "params": {"m_L": 0.8414, "L": 1.0988, "S_L": 0.0814, "load_drag": True},
+            "initial": {"position": [0.0, 0.0, 5.0], "load_angles": [0.0, np.radians(30.0)]},
+            "trajectory": {"kind": "hold", "start": [0.0, 0.0, 5.0]},
+            "controller": {"kind": "flc"},
+        }  # fmt: skip
+        if antiswing is not None:
+            data["antiswing"] = {"enabled": True, **antiswing}
+        r = slung.simulate(Scenario.from_dict(data))
+        return float(np.degrees(np.max(swing_angle(r["phiL"], r["thetaL"])[r.time > 20.0])))
+
+    assert release(None) < 1.0
+    assert release({"fade": False}) > 40.0
+    assert release({}) < 1.0
+
+
+def test_the_washout_leaves_no_steady_offset_in_a_steady_wind():
+    """A 2 m/s steady wind hangs the load at a steady angle (below the fade): the thesis's law offsets the
+    reference by k L phiL for good; with the default washout the offset decays away (the FLC
+    with its wind gains, which hold station there)."""
+
+    def final_correction(washout: float) -> tuple[float, float]:
+        data = {
+            "duration": 60.0, "log_period": 0.02,
+            "params": {"m_L": 0.5, "L": 2.0, "S_L": 0.2, "load_drag": True},
+            "wind": {"seed": 0, "steady": [2.0, 0.0, 0.0], "ramp": 5.0},
+            "trajectory": {"kind": "hold", "start": [0.0, 0.0, 5.0]},
+            "initial": {"position": [0.0, 0.0, 5.0]},
+            "controller": {"kind": "flc", "gains": dict(WIND_GAINS)},  # it holds station in wind
+            "antiswing": {"enabled": True, "washout": washout},
+        }  # fmt: skip
+        r = slung.simulate(Scenario.from_dict(data))
+        assert r.status is SimStatus.COMPLETED
+        last = r.time > 50.0
+        cor = np.hypot(r["x_cor"][last], r["y_cor"][last]).max()
+        return float(cor), float(0.2 * 2.0 * np.max(swing_angle(r["phiL"], r["thetaL"])[last]))
+
+    plain, k_l_phi = final_correction(0.0)
+    washed, _ = final_correction(0.1)
+    assert k_l_phi > 0.02 and plain == pytest.approx(k_l_phi, rel=0.05)  # the steady offset
+    assert washed < 0.05 * plain
+
+
+@pytest.mark.parametrize(
+    ("antiswing", "message"),
+    [
+        ({"fade": [0.3, 0.2]}, "fade"),
+        ({"fade": [0.1, 2.0]}, "fade"),
+        ({"washout": 1.5}, "washout"),
+        ({"method": "zvd", "washout": 0.1}, "washout"),
+        ({"method": "zvd", "fade": False}, "fade"),
+    ],
+)
+def test_bad_fade_or_washout_is_refused_in_one_line(antiswing, message):
+    data = load("square-flc-load").model_dump()
+    data["antiswing"] = {"enabled": True, **antiswing}
+    with pytest.raises(ScenarioError) as err:
+        Scenario.from_dict(data)
+    assert message in str(err.value).splitlines()[0]
 
 
 def test_flipped_sign_grows_the_swing_as_predicted(runs):

@@ -14,6 +14,13 @@ nominal reference in ``x_ref, y_ref`` and the corrections in ``x_cor, y_cor``.
 The delay line is a ring buffer of the load angles and rates sampled at the control period
 (the delay is rounded to whole control periods), held in the shaper's explicit state.
 
+Two product departures in the default preset (the thesis preset has neither; docs/antiswing.md):
+a first-order **washout** of the recorded angles (corner ``washout`` x omega, omega = sqrt(g/L)),
+so a steady angle (wind, drag) makes no steady offset of the reference; and a **fade**: above
+the amplitude sqrt(phiL^2 + thetaL^2 + (dphiL^2 + dthetaL^2) / omega^2) of ``fade[0]`` the
+correction falls linearly to zero at ``fade[1]``, because at large swings the feedback pumps
+the pendulum into a limit cycle (60-80 degrees) that the FLC alone does not enter.
+
 ``method = "zv" | "zvd" | "ei"`` replaces the feedback by an input shaper (control/shapers.py):
 the x, y reference (position, velocity, acceleration) becomes sum_i A_i r(t - t_i), evaluated
 from the route's table each step, tuned on the closed loop's swing mode (``period``, the damped
@@ -25,6 +32,7 @@ shaped - nominal. It lags the route by up to the shaper's length (``AntiSwing.de
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -69,22 +77,32 @@ ANTISWING_PARAMS = Layout(
         ("n_impulses", 1, "-"),
         ("t_impulses", MAX_IMPULSES, "s"),
         ("amplitudes", MAX_IMPULSES, "-"),
+        ("fade_on", 1, "rad"),  # TDF: the swing amplitude from which the correction fades ...
+        ("fade_off", 1, "rad"),  # ... and where it is gone (0: no fade)
+        ("w2", 1, "1/s^2"),  # g / L of the nominal pendulum, for the amplitude
+        ("washout", 1, "-"),  # TDF: omega_c T_s of the angles' washout (0: none)
     ],
 )
 A_ON, A_KX, A_KY, A_NDX, A_NDY, A_VEL, A_NBUF = ANTISWING_PARAMS.at(
     "on", "k_x", "k_y", "n_delay_x", "n_delay_y", "velocity", "n_buf"
 )
 A_SHAPER, A_NIMP, A_T, A_W = ANTISWING_PARAMS.at("shaper", "n_impulses", "t_impulses", "amplitudes")
+A_FON, A_FOFF, A_W2, A_WASH = ANTISWING_PARAMS.at("fade_on", "fade_off", "w2", "washout")
 NAP = ANTISWING_PARAMS.size
 # state layout: samples written so far, then the buffer (nbuf x 4: phiL, thetaL, dphiL, dthetaL),
 # from S_BUF (its length is set by the delay)
-ANTISWING_STATE = Layout("antiswing state", [("count", 1, "-")])
-S_COUNT = ANTISWING_STATE.at("count")
+ANTISWING_STATE = Layout(
+    "antiswing state",
+    [("count", 1, "-"), ("phiL_lp", 1, "rad"), ("thetaL_lp", 1, "rad")],  # the washout's low-passes
+)
+S_COUNT, S_PHILP, S_THLP = ANTISWING_STATE.at("count", "phiL_lp", "thetaL_lp")
 S_BUF = ANTISWING_STATE.size
 
+FADE_FROM, FADE_TO = math.radians(10.0), math.radians(20.0)
+"""The default preset's fade of the delayed feedback [rad] (docs/antiswing.md)."""
 PRESETS = {
-    "thesis": {"k": 0.4, "tau": 0.32, "velocity": False},
-    "default": {"k": 0.2, "tau": 0.1, "velocity": True},
+    "thesis": {"k": 0.4, "tau": 0.32, "velocity": False, "fade": None, "washout": 0.0},
+    "default": {"k": 0.2, "tau": 0.1, "velocity": True, "fade": (FADE_FROM, FADE_TO), "washout": 0.1},
 }
 """Named (k, tau / T_L, velocity correction) sets; ``default`` is chosen in docs/antiswing.md."""
 
@@ -110,6 +128,23 @@ class AntiSwingSpec(BaseModel):
     k_y: float | None = Field(None, description="separate gain for y (default: k)")
     tau: float | None = Field(None, ge=0, le=5, description="delay as a fraction of T_L")
     velocity: bool | None = Field(None, description="also correct the velocity reference")
+    washout: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description=(
+            "tdf: corner of a first-order washout of the delayed angles as a fraction of omega = "
+            "sqrt(g / L), so a steady angle (wind, drag) makes no correction; 0: none (overrides preset)"
+        ),
+    )
+    fade: tuple[float, float] | Literal[False] | None = Field(
+        None,
+        description=(
+            "tdf: the load's amplitude sqrt(angle^2 + (rate / omega)^2) [rad] (omega = sqrt(g / L)) "
+            "from which the correction fades out linearly, and where it is gone; false: no fade "
+            "(overrides preset)"
+        ),
+    )
 
     @model_validator(mode="after")
     def _check(self) -> AntiSwingSpec:
@@ -117,8 +152,16 @@ class AntiSwingSpec(BaseModel):
             v = getattr(self, name)
             if v is not None and not -2.0 <= v <= 2.0:
                 raise ValueError(f"{name} must lie in [-2, 2] (|k| >= 1 never damps, C5)")
+        if (
+            self.fade is not None
+            and self.fade is not False
+            and not 0.0 <= self.fade[0] < self.fade[1] <= math.pi / 2
+        ):
+            raise ValueError("fade: (from, to) with 0 <= from < to <= pi/2 [rad]")
         if self.method != "tdf":
-            given = [n for n in ("k", "k_y", "tau", "velocity") if getattr(self, n) is not None]
+            given = [
+                n for n in ("k", "k_y", "tau", "velocity", "fade", "washout") if getattr(self, n) is not None
+            ]
             if given:
                 raise ValueError(
                     f"{', '.join(given)}: delayed-feedback settings, but method = '{self.method}'"
@@ -140,6 +183,15 @@ class AntiSwingSpec(BaseModel):
         tau = base["tau"] if self.tau is None else self.tau
         vel = base["velocity"] if self.velocity is None else self.velocity
         return float(k), float(k_y), float(tau), bool(vel)
+
+    def resolved_washout(self) -> float:
+        """omega_c / omega of the angles' washout after applying the preset (0: none)."""
+        return float(PRESETS[self.preset]["washout"] if self.washout is None else self.washout)
+
+    def resolved_fade(self) -> tuple[float, float] | None:
+        """(from, to) [rad] of the correction's fade after applying the preset; None: no fade."""
+        fade = PRESETS[self.preset]["fade"] if self.fade is None else self.fade
+        return None if fade is None or fade is False else (float(fade[0]), float(fade[1]))
 
 
 class AntiSwing:
@@ -196,6 +248,13 @@ class AntiSwing:
         a[A_NDX] = a[A_NDY] = nd
         a[A_VEL] = 1.0 if vel else 0.0
         a[A_NBUF] = nd + 1
+        fade = self.spec.resolved_fade()
+        if fade is not None:
+            a[A_FON], a[A_FOFF] = fade
+            a[A_W2] = self.nominal.g / self.nominal.L
+        a[A_WASH] = (
+            self.spec.resolved_washout() * math.sqrt(self.nominal.g / self.nominal.L) * self.control_period
+        )
         return a
 
     def init(self) -> np.ndarray:
@@ -253,8 +312,11 @@ def shape_reference(a: np.ndarray, s: np.ndarray, x: np.ndarray, ref: np.ndarray
     nbuf = int(a[A_NBUF])
     n = int(s[S_COUNT])
     slot = S_BUF + 4 * (n % nbuf)
-    s[slot] = x[ix.PHIL]
-    s[slot + 1] = x[ix.THETAL]
+    if a[A_WASH] != 0.0:  # record the angles less their low-pass: a steady angle makes no correction
+        s[S_PHILP] += a[A_WASH] * (x[ix.PHIL] - s[S_PHILP])
+        s[S_THLP] += a[A_WASH] * (x[ix.THETAL] - s[S_THLP])
+    s[slot] = x[ix.PHIL] - s[S_PHILP]
+    s[slot + 1] = x[ix.THETAL] - s[S_THLP]
     s[slot + 2] = x[ix.DPHIL]
     s[slot + 3] = x[ix.DTHETAL]
     s[S_COUNT] = n + 1.0
@@ -274,6 +336,15 @@ def shape_reference(a: np.ndarray, s: np.ndarray, x: np.ndarray, ref: np.ndarray
         cor[1] = a[A_KY] * s[j + 1]  # eq. 4.43, C5
         if a[A_VEL] != 0.0:
             cor[3] = a[A_KY] * s[j + 3]
+    if a[A_FOFF] > 0.0:  # a large swing: the correction fades out (the loop's own damping holds)
+        # the amplitude of the load's excursion from the vertical (steady part included)
+        amp2 = (x[ix.PHIL] ** 2 + x[ix.THETAL] ** 2) + (x[ix.DPHIL] ** 2 + x[ix.DTHETAL] ** 2) / a[A_W2]
+        if amp2 > a[A_FON] * a[A_FON]:
+            f = max(0.0, (a[A_FOFF] - math.sqrt(amp2)) / (a[A_FOFF] - a[A_FON]))
+            cor[0] *= f
+            cor[1] *= f
+            cor[2] *= f
+            cor[3] *= f
     ref[REF_X] += cor[0]
     ref[REF_Y] += cor[1]
     ref[REF_VX] += cor[2]
