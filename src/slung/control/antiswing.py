@@ -104,7 +104,8 @@ PRESETS = {
     "thesis": {"k": 0.4, "tau": 0.32, "velocity": False, "fade": None, "washout": 0.0},
     "default": {"k": 0.2, "tau": 0.1, "velocity": True, "fade": (FADE_FROM, FADE_TO), "washout": 0.1},
 }
-"""Named (k, tau / T_L, velocity correction) sets; ``default`` is chosen in docs/antiswing.md."""
+"""Named (k, tau / T_L, velocity correction, fade [rad], washout / omega) sets; ``default`` is
+chosen in docs/antiswing.md."""
 
 
 class AntiSwingSpec(BaseModel):
