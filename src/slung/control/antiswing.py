@@ -141,9 +141,9 @@ class AntiSwingSpec(BaseModel):
     fade: tuple[float, float] | Literal[False] | None = Field(
         None,
         description=(
-            "tdf: the load's amplitude sqrt(angle^2 + (rate / omega)^2) [rad] (omega = sqrt(g / L)) "
-            "from which the correction fades out linearly, and where it is gone; false: no fade "
-            "(overrides preset)"
+            "tdf: (from, to) [rad]: the correction falls linearly to zero as the load's amplitude "
+            "sqrt(angle^2 + (rate / omega)^2) (omega = sqrt(g / L)) rises from 'from' to 'to', and "
+            "is zero beyond; false: no fade (overrides preset)"
         ),
     )
 
