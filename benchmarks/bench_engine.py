@@ -107,9 +107,10 @@ def real_scenario(**stages):
     return Scenario.from_dict(data)
 
 
-def nn_scenario(outer: bool):
-    """The NN-FLC on the square with the load, 60 s: the thesis network, or (``outer``) the
-    product network with the outer 11-10-2 network."""
+def nn_scenario(outer: bool, model: bool = False):
+    """The NN-FLC on the square with the load, 60 s: the thesis network, (``outer``) the
+    product network with the outer 11-10-2 network, or (``model``) the network on the FLC's
+    nominal model (the bench's nnflc-aug)."""
     from slung.scenarios.schema import Scenario, load
 
     data = load("square-nnflc").model_dump()
@@ -119,6 +120,8 @@ def nn_scenario(outer: bool):
     data["trajectory"]["start_altitude"] = 3.0
     if outer:
         data["controller"]["gains"] = {"nn": {"outer": True, "F_attitude": 2.0}}
+    if model:
+        data["controller"]["gains"] = {"nn": {"model": "nominal"}}
     return Scenario.from_dict(data)
 
 
@@ -135,6 +138,7 @@ def main() -> None:
     hover = Scenario.from_dict(data)
 
     flc, nn, nn_outer = flc_scenario(), nn_scenario(False), nn_scenario(True)
+    nn_model = nn_scenario(False, model=True)
 
     data = load("square-flc-load-turbulence").model_dump()
     data["duration"] = 60.0
@@ -149,7 +153,8 @@ def main() -> None:
     print("  whole loop (end-to-end simulate() / marginal per step):")
     for label, sc in (("hover controller", hover), ("FLC, square with load", flc),
                       ("NN-FLC 21-10-4, square, load", nn),
-                      ("  + outer network 11-10-2", nn_outer)):  # fmt: skip
+                      ("  + outer network 11-10-2", nn_outer),
+                      ("  on the FLC's model (nnflc-aug)", nn_model)):  # fmt: skip
         total, marginal = marginal_us_per_step(slung, sc)
         print(f"    {label:<32}: {total:6.3f} / {marginal:6.3f} us/step  "
               f"({total * 60:.1f} ms for 60 s, {total * 1e-3:.2e} s wall per simulated s)")  # fmt: skip
