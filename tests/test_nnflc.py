@@ -259,9 +259,13 @@ def test_the_augmented_network_carries_an_unmodelled_load_that_the_flc_and_its_f
     assert float(runs["full"]["W_norm"].max()) < 10.0
 
 
-def test_an_unknown_model_is_refused_in_one_line():
+@pytest.mark.parametrize(
+    ("nn", "word"),
+    [({"model": "exact"}, "model"), ({"model": "nominal", "hover_feedforward": False}, "hover_feedforward")],
+)
+def test_an_unknown_model_or_a_feedforward_the_model_overrides_is_refused_in_one_line(nn, word):
     data = load("square-nnflc").model_dump()
-    data["controller"] = {"kind": "nnflc", "gains": {"nn": {"model": "exact"}}}
+    data["controller"] = {"kind": "nnflc", "gains": {"nn": nn}}
     with pytest.raises(slung.ScenarioError) as err:
         Scenario.from_dict(data)
-    assert "model" in str(err.value).splitlines()[0]
+    assert word in str(err.value).splitlines()[0]

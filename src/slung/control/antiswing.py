@@ -313,6 +313,7 @@ def shape_reference(a: np.ndarray, s: np.ndarray, x: np.ndarray, ref: np.ndarray
     nbuf = int(a[A_NBUF])
     n = int(s[S_COUNT])
     slot = S_BUF + 4 * (n % nbuf)
+    # the washout and the fade below are product departures (docs/antiswing.md), not eqs 4.42-4.43
     if a[A_WASH] != 0.0:  # record the angles less their low-pass: a steady angle makes no correction
         s[S_PHILP] += a[A_WASH] * (x[ix.PHIL] - s[S_PHILP])
         s[S_THLP] += a[A_WASH] * (x[ix.THETAL] - s[S_THLP])

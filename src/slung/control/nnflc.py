@@ -199,6 +199,15 @@ class NNGains(BaseModel):
     def _boolean(cls, v: object) -> object:
         return {True: "full", False: "off"}.get(v, v) if isinstance(v, bool) else v
 
+    @model_validator(mode="after")
+    def _model_has_its_feedforwards(self) -> NNGains:
+        off = [n for n in ("hover_feedforward", "climb_feedforward") if not getattr(self, n)]
+        if self.model == "nominal" and off:
+            raise ValueError(
+                f"{', '.join(off)}: off, but model = 'nominal' always has the model's M g and M z_ref_dd"
+            )
+        return self
+
 
 class NNFLCGains(FLCGains):
     """FLC gains (outer loop, filter, Lambda, K_v) plus the network's.
@@ -247,10 +256,13 @@ def nnflc_step(
     # loop uses the previous sample's (the exact tilt form needs nu_z, C3)
     # the outer network's demand is the previous sample's (its inputs need this sample's state only,
     # but the inner network needs phi_d, theta_d first): a 1-sample delay
+    sph, cph, sth, cth, rates0, rates1, rates2 = flc.euler_rates(x)  # eqs 3.12-3.14
     model = c[N_MODEL] != 0.0
+    nu_z_model = 0.0
     if model:  # the FLC's altitude law with the network's previous z output: the thrust now
-        nu_z_o = flc.altitude_force(c, x, ref, sign, s[S_NNZPREV])
-        u_o = max(nu_z_o / (math.cos(x[ix.PHI]) * math.cos(x[ix.THETA])), c[flc.F_UMIN])
+        nu_z_model = flc.altitude_force(c, x, ref, sign, 0.0)  # the network's output added below
+        nu_z_o = nu_z_model + s[S_NNZPREV]
+        u_o = max(nu_z_o / (cph * cth), c[flc.F_UMIN])
         phi_d, theta_d = flc.outer_loop(c, x, ref, u_o, nu_z_o, s[S_AXO], s[S_AYO])
     else:
         phi_d, theta_d = flc.outer_loop(c, x, ref, s[S_UPREV], s[S_NUZPREV], s[S_AXO], s[S_AYO])
@@ -265,7 +277,6 @@ def nnflc_step(
 
     phi = x[ix.PHI]
     theta = x[ix.THETA]
-    sph, cph, sth, cth, rates0, rates1, rates2 = flc.euler_rates(x)  # eqs 3.12-3.14
     tth = sth / cth
     epsi = psf - x[ix.PSI]
     epsi = (epsi + math.pi) % (2.0 * math.pi) - math.pi
@@ -313,7 +324,7 @@ def nnflc_step(
         tau0, tau1, tau2 = flc.attitude_torque(
             c, x, pf, tf, psf, dpf, dtf, dpsf, ddpf, ddtf, ddpsf, h, sign, ex0, ex1, ex2
         )
-        nu_z = flc.altitude_force(c, x, ref, sign, ex_z)
+        nu_z = nu_z_model + ex_z
         cmd[0] = max(nu_z / (cph * cth), c[flc.F_UMIN])
         cmd[1] = tau0
         cmd[2] = tau1
