@@ -271,3 +271,48 @@ def test_the_learning_baseline_trains_and_is_scored_as_a_policy(tmp_path, monkey
     assert a.shape == (4,) and np.all(np.abs(a) <= 1.0 + 1e-6)
     board = mod.score(str(tmp_path / "ppo.zip"), seeds=1)
     assert "| ppo-residual |" in board and "| flc-env |" in board
+
+
+def test_the_relative_score_compares_task_by_task_over_the_tasks_the_baseline_completes():
+    # flc completes seeds 0-2 (excess 1, 2, 4) and fails 3; "s" halves 0 and 1, fails 2, and
+    # completes 3 (left out: no baseline there); "t" equals flc on every task
+    ex = {"flc": [1.0, 2.0, 4.0, 9.0], "s": [0.5, 1.0, 0.1, 0.1], "t": [1.0, 2.0, 4.0, 9.0]}
+    ok = {"flc": [True, True, True, False], "s": [True, True, False, True], "t": [True] * 4}
+    ent = [e for e in ex for _ in range(4)]
+    ds = xr.Dataset(
+        {"ok": ("task", np.concatenate(list(ok.values()))),
+         "excess_swing_rms": ("task", np.concatenate(list(ex.values())))},
+        coords={"entrant": ("task", ent), "family": ("task", ["f"] * 12), "seed": ("task", [0, 1, 2, 3] * 3)},
+    )  # fmt: skip
+    rel = bench.relative(ds)
+    assert list(rel["entrant"].values) == ["s", "t"]
+    s, t = rel.sel(entrant="s", family="f"), rel.sel(entrant="t", family="f")
+    assert float(s["n"]) == 3 and float(s["median"]) == 0.5 and math.isinf(float(s["p90"]))
+    assert float(t["median"]) == 1.0 and float(t["worst"]) == 1.0
+    full = ds.assign(status=("task", ["COMPLETED"] * 12), message=("task", [""] * 12))
+    full = full.assign({m: ("task", np.ones(12)) for m in bench.SCORED if m != "excess_swing_rms"})
+    board = bench.leaderboard(bench.scores(full), rel)
+    assert "| s | 0.50 / fail |" in board and "| t | 1.00 / 1.00 |" in board
+
+
+def test_the_air_forced_angle_is_the_closed_form_in_a_steady_wind_and_the_flown_quasi_static_peak():
+    from slung.bench.feasibility import air_angle_peak
+
+    m_L, S_L, w = 0.5, 0.1, 4.0
+    hold = {
+        "duration": 20.0, "params": {"m_L": m_L, "L": 1.0, "S_L": S_L, "load_drag": True},
+        "trajectory": {"kind": "hold", "start": [0.0, 0.0, 5.0]}, "initial": {"position": [0.0, 0.0, 5.0]},
+        "wind": {"steady": [0.0, w, 0.0], "ramp": 5.0},
+    }  # fmt: skip
+    p = Scenario.from_dict(hold, source="t").params
+    exact = math.atan(0.5 * p.rho * S_L * w * w / (m_L * p.g))  # drag against weight
+    assert air_angle_peak(hold) == pytest.approx(exact, rel=1e-9)
+    hold["params"]["load_drag"] = False
+    assert air_angle_peak(hold) == 0.0
+    # in steady air it is the flown run's quasi-static peak (the swing metrics' own definition),
+    # whatever the controller did; the bench records it per task
+    ds = bench.run(["flc"], tasks=["wind"], seeds=1)
+    data = _draw("wind", 0)
+    flown = slung.simulate(Scenario.from_dict(data, source="t")).metrics()["swing_qs_peak"]
+    assert air_angle_peak(data) == pytest.approx(flown, rel=1e-9)
+    assert float(ds["air_angle_peak"].values[0]) == air_angle_peak(data) > math.radians(1.0)

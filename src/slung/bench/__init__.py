@@ -9,9 +9,10 @@ built-in and any user controller or policy scored on it (docs/bench.md).
 from slung.bench.entrants import ENTRANTS, Entrant, EntrantError, controller_entrant, policy_entrant, resolve
 from slung.bench.families import FAMILIES, SUITE_VERSION, Family, task_rng
 from slung.bench.run import QUICK, REPORT_FIRST, TUNE_SEEDS, BenchError, load_bench, run, seed_range, write
-from slung.bench.score import SCORED, leaderboard, scores
+from slung.bench.score import BASELINE, SCORED, leaderboard, relative, scores
 
 __all__ = [
+    "BASELINE",
     "ENTRANTS",
     "FAMILIES",
     "QUICK",
@@ -27,6 +28,7 @@ __all__ = [
     "leaderboard",
     "load_bench",
     "policy_entrant",
+    "relative",
     "resolve",
     "run",
     "scores",

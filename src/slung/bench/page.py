@@ -10,7 +10,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from slung.bench.score import leaderboard
+from slung.bench.score import leaderboard, relative
 
 __all__ = ["figures", "html_page", "tables_html"]
 
@@ -114,5 +114,6 @@ def html_page(ds: xr.Dataset, sc: xr.Dataset) -> str:
         "<!doctype html><html><head><meta charset='utf-8'><title>slung bench</title><style>"
         "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:12px}"
         "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}</style></head><body>"
-        f"<h1>slung bench</h1>{tables_html(leaderboard(sc))}<h2>Figures</h2>{figs}</body></html>\n"
+        f"<h1>slung bench</h1>{tables_html(leaderboard(sc, relative(ds)))}"
+        f"<h2>Figures</h2>{figs}</body></html>\n"
     )

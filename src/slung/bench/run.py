@@ -22,8 +22,9 @@ import xarray as xr
 from slung._threads import thread_map
 from slung.bench.entrants import COOP_FAMILIES, ENTRANTS, Entrant, EntrantError, resolve
 from slung.bench.families import FAMILIES, SUITE_VERSION, task_rng
-from slung.bench.score import SCORED, leaderboard, scores
-from slung.scenarios.schema import Scenario, ScenarioError, did_you_mean
+from slung.bench.feasibility import air_angle_peak
+from slung.bench.score import SCORED, leaderboard, relative, scores
+from slung.scenarios.schema import Limits, Scenario, ScenarioError, did_you_mean
 
 __all__ = ["QUICK", "REPORT_FIRST", "TUNE_SEEDS", "BenchError", "load_bench", "run", "seed_range", "write"]
 
@@ -119,6 +120,11 @@ def _settled_from(t: np.ndarray, near: np.ndarray, start: float) -> float:
         return math.inf
     away = np.flatnonzero(~near)
     return float(t[away[-1] + 1]) if away.size else start
+
+
+def _cable_max(data: dict[str, Any]) -> float:
+    """The task's cable-angle limit [rad] (its own ``limits``, else the default)."""
+    return float(data.get("limits", {}).get("cable_max", Limits.model_fields["cable_max"].default))
 
 
 def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
@@ -259,11 +265,15 @@ def run(
     seed_list = seed_range(seeds, first, report)
     _check_policies(ents, fams)
     jobs = []
+    air: dict[tuple[str, int], tuple[float, float]] = {}
     for f in fams:
         fam = FAMILIES[f]
         for s in seed_list:
             data = fam.draw(task_rng(f, s))
-            jobs += [(e, f, s, data) for e in ents if e.enters(f, fam.env)]
+            entered = [(e, f, s, data) for e in ents if e.enters(f, fam.env)]
+            if entered and not (fam.env or fam.coop):
+                air[(f, s)] = (air_angle_peak(data), _cable_max(data))
+            jobs += entered
     if not jobs:
         raise BenchError(
             "no entrant enters these families (policies fly only the env families, the coop "
@@ -303,6 +313,8 @@ def run(
             "message": ("task", [r["message"] for r in results]),
             **{m: ("task", np.array([r.get(m, math.nan) for r in results], dtype=float)) for m in METRICS},
             "wall_s": ("task", np.array([r["wall_s"] for r in results])),
+            "air_angle_peak": ("task", np.array([air.get((j[1], j[2]), (math.nan,))[0] for j in jobs])),
+            "cable_max": ("task", np.array([air.get((j[1], j[2]), (math.nan, math.nan))[1] for j in jobs])),
         },
         coords={
             "entrant": ("task", [j[0].name for j in jobs]),
@@ -319,6 +331,8 @@ def run(
     )
     for m, (_, unit, _) in SCORED.items():
         ds[m].attrs["units"] = {"deg": "rad"}.get(unit, unit)
+    ds["air_angle_peak"].attrs.update(units="rad", long_name="air-forced load angle peak (bench.feasibility)")
+    ds["cable_max"].attrs.update(units="rad", long_name="the task's cable-angle limit")
     if out is not None:
         write(ds, out)
     return ds
@@ -335,7 +349,7 @@ def write(ds: xr.Dataset, out: str | Path) -> None:
         tmp = out / f".{name}.tmp"
         data.to_netcdf(tmp, engine="h5netcdf")
         tmp.replace(out / name)
-    (out / "leaderboard.md").write_text(leaderboard(sc))
+    (out / "leaderboard.md").write_text(leaderboard(sc, relative(ds)))
     (out / "index.html").write_text(html_page(ds, sc))
 
 

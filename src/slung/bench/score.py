@@ -14,7 +14,7 @@ import math
 import numpy as np
 import xarray as xr
 
-__all__ = ["SCORED", "leaderboard", "scores"]
+__all__ = ["BASELINE", "SCORED", "leaderboard", "relative", "scores"]
 
 SCORED = {
     "rms_error": ("RMS error", "m", 1.0),
@@ -25,6 +25,8 @@ SCORED = {
     "arrival_time": ("arrival", "s", 1.0),
 }
 """Scored metric -> (label, unit on screen, factor from SI to that unit)."""
+BASELINE = "flc"
+"""The entrant :func:`relative` and the leaderboard compare the others with."""
 
 
 def _stats(values: np.ndarray) -> tuple[float, float, float]:
@@ -72,6 +74,38 @@ def scores(ds: xr.Dataset) -> xr.Dataset:
     )
 
 
+def relative(ds: xr.Dataset, metric: str = "excess_swing_rms", baseline: str = BASELINE) -> xr.Dataset:
+    """An (entrant, family) dataset of the per-task ratio ``metric`` / the baseline's on the same
+    task: ``n`` (the tasks the baseline completes, the only ones compared), ``median``, ``p90``
+    (90th percentile, the higher sample) and ``worst``; a task the entrant fails counts +inf (a
+    failure never looks better), a task where the baseline's metric is 0 or absent is left out.
+    Empty when the baseline was not entered."""
+    ent, fam, seed = ds["entrant"].values, ds["family"].values, ds["seed"].values
+    ok = ds["ok"].values.astype(bool)
+    value = ds[metric].values.astype(float)
+    rows = list(zip(ent, fam, seed, ok, value, strict=True))
+    base = {(f, int(s)): v for e, f, s, o, v in rows if e == baseline and o}
+    entrants = [e for e in dict.fromkeys(ent.tolist()) if e != baseline]
+    families = [f for f in dict.fromkeys(fam.tolist()) if any(k[0] == f for k in base)]
+    shape = (len(entrants), len(families))
+    out = {k: np.full(shape, np.nan) for k in ("n", "median", "p90", "worst")}
+    for i, e in enumerate(entrants):
+        for j, f in enumerate(families):
+            r = [
+                (v / base[(f, int(s))] if o and np.isfinite(v) else math.inf)
+                for ee, ff, s, o, v in rows
+                if ee == e and ff == f and (f, int(s)) in base and base[(f, int(s))] > 0.0
+            ]
+            if r:
+                out["n"][i, j] = len(r)
+                out["median"][i, j], out["p90"][i, j], out["worst"][i, j] = _stats(np.array(r))
+    return xr.Dataset(
+        {k: (("entrant", "family"), v) for k, v in out.items()},
+        coords={"entrant": entrants, "family": families},
+        attrs={"metric": metric, "baseline": baseline},
+    )
+
+
 def _fmt(v: float, factor: float, digits: int) -> str:
     if math.isnan(v):
         return "-"
@@ -80,9 +114,10 @@ def _fmt(v: float, factor: float, digits: int) -> str:
     return f"{v * factor:.{digits}f}"
 
 
-def leaderboard(sc: xr.Dataset) -> str:
+def leaderboard(sc: xr.Dataset, rel: xr.Dataset | None = None) -> str:
     """The markdown leaderboard: a summary (success and median RMS per family), then one table
-    per family, entrants ranked by success, then median RMS error."""
+    per family, entrants ranked by success, then median RMS error; with ``rel``
+    (:func:`relative`) a last table of the per-task ratios to the baseline."""
     fams = [str(f) for f in sc["family"].values]
     ents = [str(e) for e in sc["entrant"].values]
     lines = [
@@ -130,7 +165,33 @@ def leaderboard(sc: xr.Dataset) -> str:
             for m, factor, digits in cols:
                 row += [_fmt(sc[f"{m}_{s}"].values[i, j], factor, digits) for s in ("median", "p90", "worst")]
             lines.append("| " + " | ".join(row) + " |")
+    if rel is not None and rel.sizes["entrant"] and rel.sizes["family"]:
+        lines += _relative_table(rel)
     return "\n".join(lines) + "\n"
+
+
+def _relative_table(rel: xr.Dataset) -> list[str]:
+    label = SCORED[rel.attrs["metric"]][0]
+    base = rel.attrs["baseline"]
+    fams = [str(f) for f in rel["family"].values]
+    lines = [
+        "",
+        f"#### {label} per task relative to {base}",
+        "",
+        f"Cell: median / p90, over the tasks {base} completes, of the entrant's {label} divided by "
+        f"{base}'s on the same task (a task the entrant fails counts as +inf).",
+        "",
+        "| entrant | " + " | ".join(fams) + " |",
+        "| --- |" + " --- |" * len(fams),
+    ]
+    for i, e in enumerate(rel["entrant"].values):
+        cells = [
+            "-" if np.isnan(rel["n"].values[i, j])
+            else f"{_fmt(rel['median'].values[i, j], 1.0, 2)} / {_fmt(rel['p90'].values[i, j], 1.0, 2)}"
+            for j in range(len(fams))
+        ]  # fmt: skip
+        lines.append(f"| {e} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def _key(v: float) -> float:

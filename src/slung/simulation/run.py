@@ -75,6 +75,7 @@ __all__ = [
     "simulate",
     "summarize",
     "task_verdict",
+    "wind_field",
 ]
 
 
@@ -245,8 +246,7 @@ def prepare(
         mode = identify_swing_mode(sc)
     shaper = AntiSwing(sc.antiswing, sc.nominal_params, sc.control_period, mode)
     p = params_array(sc.params)
-    floor = sc.wind.airspeed_min if sc.wind is not None else 1.0
-    wind = WindField(sc.wind, sc.duration, dt, margin=(sc.params.L + 1.0) / floor + 1.0)
+    wind = wind_field(sc)
     if wind.on:  # the air at t = 0, at vehicle and load; gusts and turbulence the loop writes each step
         p = with_disturbance(p, wind=wind.at(0.0)[0])
     act, ast = actuator_arrays(sc.actuators, p, dt)
@@ -274,6 +274,13 @@ def prepare(
     )  # fmt: skip
     logs = new_logs(n_log, NAUX, rotors=sc.actuators is not None, estimate=est[E_ON] != 0.0)
     return Prepared(sc, ctrl, ref, model, timing, state, new_scratch(), logs)
+
+
+def wind_field(sc: Scenario) -> WindField:
+    """The air ``sc`` flies in, sampled on its step (its table reaching back far enough for the
+    load's delay downwind: a cable length and 1 m at the floor airspeed, and 1 s)."""
+    floor = sc.wind.airspeed_min if sc.wind is not None else 1.0
+    return WindField(sc.wind, sc.duration, sc.dt, margin=(sc.params.L + 1.0) / floor + 1.0)
 
 
 def identify_swing_mode(sc: Scenario) -> tuple[float, float]:
