@@ -184,3 +184,50 @@ def test_the_wind_authority_map_holds_the_closed_form_tilt_and_ends_inside_its_b
     # at the boundary itself the steady tilt is tilt_max
     p10 = slung.Params(m_L=1.0, L=2.0, S_L=float(limit[1]))
     assert steady_tilt(p10, 10.0)[0] == pytest.approx(0.6981, abs=1e-9)
+
+
+def test_compensating_the_swings_pull_leaves_exactly_the_vehicles_own_offset_in_a_steady_wind():
+    """A held hover in 2 m/s on a 1 m^2 load without integral action: the outer loop settles
+    where its force M a - k (m_L a + pull) balances the drag, pull = the load's drag F_L seen
+    through the cable angle, so e = (k_t w + (1 - k) F_L) / ((M - k m_L) Kp_o): the load's drag
+    wholly in the offset at k = 0, wholly compensated at k = 1 (hook at the centre of mass, no
+    cable torque on the attitude loop)."""
+    w, m_L, S_L = 2.0, 0.5, 1.0
+    for k in (0.0, 0.5, 1.0):
+        data = {
+            "duration": 60.0, "params": {"m_L": m_L, "L": 1.0, "S_L": S_L, "load_drag": True,
+                                         "hook_offset": [0.0, 0.0, 0.0]},
+            "trajectory": {"kind": "hold", "start": [0.0, 0.0, 5.0]},
+            "initial": {"position": [0.0, 0.0, 5.0]},
+            "wind": {"steady": [w, 0.0, 0.0], "ramp": 5.0}, "limits": {"track_max": 5.0},
+            "controller": {"kind": "flc", "gains": {"cable_ff": k, "exact_tilt": True}},
+        }  # fmt: skip
+        r = slung.simulate(slung.Scenario.from_dict(data, source="test"))
+        p = r.params
+        F_L = 0.5 * p.rho * S_L * w * w
+        e = (p.k_t * w + (1.0 - k) * F_L) / ((p.total_mass - k * m_L) * 1.0)
+        assert r.status is slung.SimStatus.COMPLETED
+        assert r["x"][-1] == pytest.approx(e, abs=1e-6)
+
+
+def test_the_swings_pull_compensated_and_a_shaper_fly_a_heavy_fast_leg_the_wind_gains_do_not():
+    """Turbulence task 40 in still air (1.19 kg on 1.62 m, 9 m in 4.2 s): the wind gains pump
+    the load past the cable limit; half its pull compensated, they complete it; the bench
+    entrant (that and a ZVDD shaper) too, with a lower peak swing."""
+    from slung.bench.entrants import ENTRANTS
+    from slung.bench.families import FAMILIES, task_rng
+    from slung.control.flc import WIND_GAINS
+
+    data = FAMILIES["turbulence"].draw(task_rng("turbulence", 40))
+    data.pop("wind")
+    runs = {}
+    for name, gains in (("wind", WIND_GAINS), ("wind+ff", {**WIND_GAINS, "cable_ff": 0.5})):
+        runs[name] = slung.simulate(
+            slung.Scenario.from_dict({**data, "controller": {"kind": "flc", "gains": gains}})
+        )
+    runs["entrant"] = slung.simulate(slung.Scenario.from_dict(ENTRANTS["flc-wind-zvdd"].scenario(data)))
+    assert runs["wind"].status is slung.SimStatus.CABLE_LIMIT
+    assert runs["wind+ff"].status.ok and runs["entrant"].status.ok
+    assert runs["entrant"].metrics()["swing_peak"] < 0.5 * runs["wind+ff"].metrics()["swing_peak"]
+    with pytest.raises(slung.ScenarioError, match="cable_ff"):
+        slung.Scenario.from_dict({**data, "controller": {"kind": "flc", "gains": {"cable_ff": 1.5}}})

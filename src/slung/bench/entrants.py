@@ -117,6 +117,10 @@ def _with(
     return apply
 
 
+WIND_CABLE_FF = 0.5
+"""``cable_ff`` of ``flc-wind-zvdd``: the middle of the range (0.3-0.7) that lost no task the
+wind gains complete on the turbulence tuning seeds 0-99 (docs/bench.md)."""
+
 PLAN_GAINS = {"tilt_rate_max": 2.0, "tilt_acc_max": 2.0}
 """The command filter a load-path plan needs (docs/antiswing.md)."""
 
@@ -184,6 +188,14 @@ ENTRANTS: dict[str, Entrant] = {
         ),
         Entrant(
             "flc-wind", "the FLC with its wind gains (docs/wind.md)", _controller("flc", gains=WIND_GAINS)
+        ),
+        Entrant(
+            "flc-wind-zvdd",
+            "the FLC with its wind gains, half the swing's pull compensated and a ZVDD shaper",
+            _with(
+                _controller("flc", gains={**WIND_GAINS, "cable_ff": WIND_CABLE_FF}),
+                antiswing={"enabled": True, "method": "zvdd"},
+            ),
         ),
         Entrant("nnflc", "the NN-FLC (online network on the FLC)", _nnflc),
         Entrant(

@@ -99,6 +99,8 @@ FLC_PARAMS = Layout(
         ("Ki_z", 1, "1/s^3"),
         ("integral_max", 1, "m/s^2"),
         ("u_min", 1, "N"),  # least total thrust: -4 thrust_reverse_max with four reversible rotors, else 0
+        ("m_vehicle", 1, "kg"),  # the nominal vehicle alone (M - m_vehicle: the load carried now)
+        ("cable_ff", 1, "-"),  # share of the swing's pull on the vehicle compensated (0: none)
     ],
 )
 """The FLC's parameter array (nominal model + gains); other controllers extend it."""
@@ -114,6 +116,7 @@ F_GINV, F_SPIN, F_LAM, F_KV = FLC_PARAMS.at("Ginv", "spin", "Lambda", "K_v")
 )
 (F_YRATE, F_YACC) = FLC_PARAMS.at("yaw_rate_max", "yaw_acc_max")
 (F_KI, F_KIZ, F_IMAX, F_UMIN) = FLC_PARAMS.at("Ki", "Ki_z", "integral_max", "u_min")
+(F_MV, F_CFF) = FLC_PARAMS.at("m_vehicle", "cable_ff")
 NCP_FLC = FLC_PARAMS.size
 
 YAW_AUTHORITY_SHARE = 0.4
@@ -203,6 +206,9 @@ class FLCGains(BaseModel):
     integral_max: float = Field(
         3.0, gt=0, description="anti-windup: largest acceleration an integral may demand [m/s^2]"
     )
+    cable_ff: float = Field(
+        0.0, ge=0, le=1, description="share of the swinging load's pull the outer loop compensates (0-1)"
+    )
     yaw_rate_max: float = Field(0.5, gt=0, description="rate limit of the filtered yaw reference [rad/s]")
     yaw_acc_max: float | None = Field(
         None,
@@ -279,6 +285,17 @@ def outer_loop(
         M = max(u, c[F_UFLOOR] * M * c[F_G]) / c[F_G]
     fx = M * ax + c[F_KT] * x[ix.VX]
     fy = M * ay + c[F_KT] * x[ix.VY]
+    if c[F_CFF] != 0.0:
+        # product departure from eq. 4.19 (docs/controllers.md, "Swing-pull compensation"):
+        # the cable's quasi-static pull m_L g tan(angle) toward the load beside the -m_L a it
+        # would be had the load followed the demand (zero when it does)
+        mL = c[F_M] - c[F_MV]
+        cc = math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
+        if mL > 0.0 and cc > 0.1:
+            px = mL * c[F_G] * math.sin(x[ix.PHIL]) * math.cos(x[ix.THETAL]) / cc
+            py = mL * c[F_G] * math.sin(x[ix.THETAL]) / cc
+            fx -= c[F_CFF] * (mL * ax + px)
+            fy -= c[F_CFF] * (mL * ay + py)
     psi = x[ix.PSI]  # the measured yaw (C6: it may change fast)
     sps = math.sin(psi)
     cps = math.cos(psi)
@@ -543,6 +560,8 @@ def flc_parameters(nominal: Params, gains: FLCGains, control_period: float) -> n
     c[F_YACC] = yaw_acc
     c[F_KI], c[F_KIZ], c[F_IMAX] = gains.Ki, gains.Ki_z, gains.integral_max
     c[F_UMIN] = -4.0 * nominal.thrust_reverse_max if all(nominal.reversible) else 0.0
+    c[F_MV] = nominal.m
+    c[F_CFF] = gains.cable_ff
     return c
 
 
