@@ -76,26 +76,27 @@ def scores(ds: xr.Dataset) -> xr.Dataset:
 
 def relative(ds: xr.Dataset, metric: str = "excess_swing_rms", baseline: str = BASELINE) -> xr.Dataset:
     """An (entrant, family) dataset of the per-task ratio ``metric`` / the baseline's on the same
-    task: ``n`` (the tasks the baseline completes, the only ones compared), ``median``, ``p90``
-    (90th percentile, the higher sample) and ``worst``; a task the entrant fails counts +inf (a
-    failure never looks better), a task where the baseline's metric is 0 or absent is left out.
-    Empty when the baseline was not entered."""
+    task: ``n`` (the tasks compared: those the baseline completes with the metric > 0),
+    ``median``, ``p90`` (90th percentile, the higher sample) and ``worst``; a task the entrant
+    fails counts +inf (a failure never looks better), one it completes without the metric is left
+    out. Entrants and families with nothing to compare are left out (empty without the baseline)."""
     ent, fam, seed = ds["entrant"].values, ds["family"].values, ds["seed"].values
     ok = ds["ok"].values.astype(bool)
     value = ds[metric].values.astype(float)
-    rows = list(zip(ent, fam, seed, ok, value, strict=True))
-    base = {(f, int(s)): v for e, f, s, o, v in rows if e == baseline and o}
-    entrants = [e for e in dict.fromkeys(ent.tolist()) if e != baseline]
-    families = [f for f in dict.fromkeys(fam.tolist()) if any(k[0] == f for k in base)]
+    rows = list(zip(ent.tolist(), fam.tolist(), seed.tolist(), ok.tolist(), value.tolist(), strict=True))
+    base = {(f, s): v for e, f, s, o, v in rows if e == baseline and o and v > 0.0}  # NaN > 0 is False
+    ratios: dict[tuple[str, str], list[float]] = {}
+    for e, f, s, o, v in rows:
+        if e == baseline or (f, s) not in base or (o and not math.isfinite(v)):
+            continue
+        ratios.setdefault((e, f), []).append(v / base[(f, s)] if o else math.inf)
+    entrants = [e for e in dict.fromkeys(ent.tolist()) if any(k[0] == e for k in ratios)]
+    families = [f for f in dict.fromkeys(fam.tolist()) if any(k[1] == f for k in ratios)]
     shape = (len(entrants), len(families))
     out = {k: np.full(shape, np.nan) for k in ("n", "median", "p90", "worst")}
     for i, e in enumerate(entrants):
         for j, f in enumerate(families):
-            r = [
-                (v / base[(f, int(s))] if o and np.isfinite(v) else math.inf)
-                for ee, ff, s, o, v in rows
-                if ee == e and ff == f and (f, int(s)) in base and base[(f, int(s))] > 0.0
-            ]
+            r = ratios.get((e, f))
             if r:
                 out["n"][i, j] = len(r)
                 out["median"][i, j], out["p90"][i, j], out["worst"][i, j] = _stats(np.array(r))
