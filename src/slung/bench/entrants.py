@@ -191,7 +191,8 @@ ENTRANTS: dict[str, Entrant] = {
         ),
         Entrant(
             "flc-wind-zvdd",
-            "the FLC with its wind gains, half the swing's pull compensated and a ZVDD shaper",
+            "the FLC with its wind gains, half the swing's pull compensated (cable_ff) and a ZVDD "
+            "shaper (docs/controllers.md)",
             _with(
                 _controller("flc", gains={**WIND_GAINS, "cable_ff": WIND_CABLE_FF}),
                 antiswing={"enabled": True, "method": "zvdd"},

@@ -180,7 +180,8 @@ def _relative_table(rel: xr.Dataset) -> list[str]:
         f"#### {label} per task relative to {base}",
         "",
         f"Cell: median / p90, over the tasks {base} completes, of the entrant's {label} divided by "
-        f"{base}'s on the same task (a task the entrant fails counts as +inf).",
+        f"{base}'s on the same task (a task the entrant fails counts as +inf; families where {base} "
+        "completes none are left out).",
         "",
         "| entrant | " + " | ".join(fams) + " |",
         "| --- |" + " --- |" * len(fams),
