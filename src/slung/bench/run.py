@@ -24,7 +24,7 @@ from slung.bench.entrants import COOP_FAMILIES, ENTRANTS, Entrant, EntrantError,
 from slung.bench.families import FAMILIES, SUITE_VERSION, task_rng
 from slung.bench.feasibility import air_angle_peak
 from slung.bench.score import SCORED, leaderboard, relative, scores
-from slung.scenarios.schema import Limits, Scenario, ScenarioError, did_you_mean
+from slung.scenarios.schema import Scenario, ScenarioError, did_you_mean
 
 __all__ = ["QUICK", "REPORT_FIRST", "TUNE_SEEDS", "BenchError", "load_bench", "run", "seed_range", "write"]
 
@@ -120,11 +120,6 @@ def _settled_from(t: np.ndarray, near: np.ndarray, start: float) -> float:
         return math.inf
     away = np.flatnonzero(~near)
     return float(t[away[-1] + 1]) if away.size else start
-
-
-def _cable_max(data: dict[str, Any]) -> float:
-    """The task's cable-angle limit [rad] (its own ``limits``, else the default)."""
-    return float(data.get("limits", {}).get("cable_max", Limits.model_fields["cable_max"].default))
 
 
 def _fly(entrant: Entrant, data: dict[str, Any]) -> dict[str, Any]:
@@ -265,14 +260,14 @@ def run(
     seed_list = seed_range(seeds, first, report)
     _check_policies(ents, fams)
     jobs = []
-    air: dict[tuple[str, int], tuple[float, float]] = {}
+    air: dict[tuple[str, int], float] = {}
     for f in fams:
         fam = FAMILIES[f]
         for s in seed_list:
             data = fam.draw(task_rng(f, s))
             entered = [(e, f, s, data) for e in ents if e.enters(f, fam.env)]
             if entered and not (fam.env or fam.coop):
-                air[(f, s)] = (air_angle_peak(data), _cable_max(data))
+                air[(f, s)] = air_angle_peak(data)  # the task's, the same for every entrant
             jobs += entered
     if not jobs:
         raise BenchError(
@@ -313,8 +308,7 @@ def run(
             "message": ("task", [r["message"] for r in results]),
             **{m: ("task", np.array([r.get(m, math.nan) for r in results], dtype=float)) for m in METRICS},
             "wall_s": ("task", np.array([r["wall_s"] for r in results])),
-            "air_angle_peak": ("task", np.array([air.get((j[1], j[2]), (math.nan,))[0] for j in jobs])),
-            "cable_max": ("task", np.array([air.get((j[1], j[2]), (math.nan, math.nan))[1] for j in jobs])),
+            "air_angle_peak": ("task", np.array([air.get((j[1], j[2]), math.nan) for j in jobs])),
         },
         coords={
             "entrant": ("task", [j[0].name for j in jobs]),
@@ -332,7 +326,6 @@ def run(
     for m, (_, unit, _) in SCORED.items():
         ds[m].attrs["units"] = {"deg": "rad"}.get(unit, unit)
     ds["air_angle_peak"].attrs.update(units="rad", long_name="air-forced load angle peak (bench.feasibility)")
-    ds["cable_max"].attrs.update(units="rad", long_name="the task's cable-angle limit")
     if out is not None:
         write(ds, out)
     return ds

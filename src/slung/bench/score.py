@@ -126,8 +126,7 @@ def leaderboard(sc: xr.Dataset, rel: xr.Dataset | None = None) -> str:
         f"({sc.attrs.get('split', '?')}). Cell: success % / median RMS error [m]; a failed task counts "
         "as +inf in every statistic ('fail' where it decides one); '-': not entered.",
         "",
-        "| entrant | " + " | ".join(fams) + " |",
-        "| --- |" + " --- |" * len(fams),
+        *_head(fams),
     ]
     for i, e in enumerate(ents):
         cells = []
@@ -171,6 +170,11 @@ def leaderboard(sc: xr.Dataset, rel: xr.Dataset | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _head(fams: list[str]) -> list[str]:
+    """The heading rows of a table with one column per family."""
+    return ["| entrant | " + " | ".join(fams) + " |", "| --- |" + " --- |" * len(fams)]
+
+
 def _relative_table(rel: xr.Dataset) -> list[str]:
     label = SCORED[rel.attrs["metric"]][0]
     base = rel.attrs["baseline"]
@@ -183,8 +187,7 @@ def _relative_table(rel: xr.Dataset) -> list[str]:
         f"{base}'s on the same task (a task the entrant fails counts as +inf; families where {base} "
         "completes none are left out).",
         "",
-        "| entrant | " + " | ".join(fams) + " |",
-        "| --- |" + " --- |" * len(fams),
+        *_head(fams),
     ]
     for i, e in enumerate(rel["entrant"].values):
         cells = [

@@ -291,7 +291,7 @@ def outer_loop(
         # would be had the load followed the demand (zero when it does)
         mL = c[F_M] - c[F_MV]
         cc = math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
-        if mL > 0.0 and cc > 0.1:
+        if mL > 0.0 and cc > 0.1:  # carried, and not near horizontal (the limit is 80 deg)
             px = mL * c[F_G] * math.sin(x[ix.PHIL]) * math.cos(x[ix.THETAL]) / cc
             py = mL * c[F_G] * math.sin(x[ix.THETAL]) / cc
             fx -= c[F_CFF] * (mL * ax + px)
