@@ -269,3 +269,34 @@ def test_an_unknown_model_or_a_feedforward_the_model_overrides_is_refused_in_one
     with pytest.raises(slung.ScenarioError) as err:
         Scenario.from_dict(data)
     assert word in str(err.value).splitlines()[0]
+
+
+@pytest.mark.parametrize("L", [1, 3, 4, 10, 13])
+def test_the_forward_pass_is_the_two_layer_network_in_each_units_own_order(L):
+    """z = V^T x, sigma_hat = (1, logistic(z)), y = W^T sigma_hat (eq. 4.24), evaluated one unit at
+    a time in plain Python in the order of the sums: the compiled pass (four units at a time, a
+    remainder for L mod 4) gives the same numbers bit for bit."""
+    import math
+
+    from slung.control.nn import forward
+
+    rng = np.random.default_rng(L)
+    n_in, n_out = 21, 4
+    v, w, x = rng.normal(size=n_in * L), rng.normal(size=(L + 1) * n_out), rng.normal(size=n_in)
+    z, sig, y = np.zeros(L), np.zeros(L + 1), np.zeros(n_out)
+    forward(v, w, x, n_in, L, n_out, z, sig, y)
+    zr = []
+    for j in range(L):
+        a = 0.0
+        for i in range(n_in):
+            a += float(v[i * L + j]) * float(x[i])
+        zr.append(a)
+    sr = [1.0] + [1.0 / (1.0 + math.exp(-a)) for a in zr]
+    yr = []
+    for c in range(n_out):
+        a = 0.0
+        for k in range(L + 1):
+            a += float(w[k * n_out + c]) * sr[k]
+        yr.append(a)
+    assert z.tolist() == zr and sig.tolist() == sr and y.tolist() == yr
+    np.testing.assert_allclose(y, w.reshape(L + 1, n_out).T @ sr, rtol=1e-12)

@@ -35,14 +35,41 @@ def forward(
     v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
     z: np.ndarray, sig: np.ndarray, y: np.ndarray,
 ) -> None:  # fmt: skip
-    """z = V^T x (L), sig = sigma_hat (L + 1), y = W^T sig (n_out)."""
+    """z = V^T x (L), sig = sigma_hat (L + 1), y = W^T sig (n_out).
+
+    Four hidden units at a time: four independent sums, each in the order of one unit's alone
+    (the same numbers, bit for bit), where one sum at a time waits on each addition's latency
+    (0.73x the forward pass's time on the 2-core AMD machine, 21-10-4)."""
     sig[0] = 1.0
-    for j in range(L):
-        s = 0.0
+    j = 0
+    while j + 3 < L:
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
         for i in range(n_in):
-            s += v[i * L + j] * xin[i]
-        z[j] = s
-        sig[j + 1] = 1.0 / (1.0 + math.exp(-s))
+            xi = xin[i]
+            r = i * L + j
+            a0 += v[r] * xi
+            a1 += v[r + 1] * xi
+            a2 += v[r + 2] * xi
+            a3 += v[r + 3] * xi
+        z[j] = a0
+        z[j + 1] = a1
+        z[j + 2] = a2
+        z[j + 3] = a3
+        sig[j + 1] = 1.0 / (1.0 + math.exp(-a0))
+        sig[j + 2] = 1.0 / (1.0 + math.exp(-a1))
+        sig[j + 3] = 1.0 / (1.0 + math.exp(-a2))
+        sig[j + 4] = 1.0 / (1.0 + math.exp(-a3))
+        j += 4
+    while j < L:  # the last L mod 4 units
+        a0 = 0.0
+        for i in range(n_in):
+            a0 += v[i * L + j] * xin[i]
+        z[j] = a0
+        sig[j + 1] = 1.0 / (1.0 + math.exp(-a0))
+        j += 1
     for c in range(n_out):
         s = 0.0
         for k in range(L + 1):

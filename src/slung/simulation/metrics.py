@@ -34,12 +34,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
-import xarray as xr
 
 from slung.params import Params
 from slung.plant.cable import TAUT
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = [
     "AFTER_STOP",
@@ -100,7 +103,7 @@ UNITS = {
 }
 
 
-Columns = xr.Dataset | Mapping[str, np.ndarray]
+Columns: TypeAlias = "xr.Dataset | Mapping[str, np.ndarray]"
 """A run's logged signals by name: its dataset, or the plain arrays of ``simulation.summarize``."""
 
 

@@ -1,16 +1,24 @@
-"""Simulation results: an xarray.Dataset over ``time`` with named signals, saved as netCDF."""
+"""Simulation results: an xarray.Dataset over ``time`` with named signals, saved as netCDF.
+
+xarray is imported when a result's dataset is first used: a run read through its status,
+metrics and signals (``result["x"]``) never imports it (about 1.7 s of a second process's
+start on the 2-core AMD machine: xarray, pandas and, through xarray's duck-array probe, dask).
+"""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from slung.params import Params
 from slung.status import SimStatus
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["UNITS", "Result", "load_result"]
 
@@ -41,39 +49,80 @@ class Result:
     """One run: ``dataset`` (xarray), ``status`` (:class:`SimStatus`) and the parameters used."""
 
     def __init__(self, dataset: xr.Dataset) -> None:
-        self.dataset = dataset
+        self._dataset: xr.Dataset | None = dataset
+        self._parts: tuple[np.ndarray, dict[str, np.ndarray], dict[str, str], dict[str, str]] | None = None
+
+    @classmethod
+    def from_columns(
+        cls,
+        time: np.ndarray,
+        columns: Mapping[str, np.ndarray],
+        units: Mapping[str, str],
+        attrs: Mapping[str, str],
+    ) -> Result:
+        """A result whose dataset (``time`` [s], one variable per column with its unit from
+        ``units``, the string ``attrs``) is built on first use of :attr:`dataset`."""
+        r = cls.__new__(cls)
+        r._dataset = None
+        r._parts = (time, dict(columns), dict(units), dict(attrs))
+        return r
+
+    @property
+    def dataset(self) -> xr.Dataset:
+        """The run as an xarray.Dataset over ``time``; built once, on first use."""
+        if self._dataset is None:
+            import xarray as xr
+
+            t, columns, units, attrs = self._parts
+            self._dataset = xr.Dataset(
+                {k: ("time", v, {"units": units.get(k, "")}) for k, v in columns.items()},
+                coords={"time": ("time", t, {"units": "s"})},
+                attrs=attrs,
+            )
+            self._parts = None
+        return self._dataset
+
+    @property
+    def _attrs(self) -> Mapping[str, str]:
+        return self._dataset.attrs if self._dataset is not None else self._parts[3]
 
     @property
     def status(self) -> SimStatus:
-        return SimStatus[self.dataset.attrs["status"]]
+        return SimStatus[self._attrs["status"]]
 
     @property
     def message(self) -> str:
-        return str(self.dataset.attrs["status_message"])
+        return str(self._attrs["status_message"])
 
     @property
     def params(self) -> Params:
-        return Params(**json.loads(self.dataset.attrs["params"]))
+        return Params(**json.loads(self._attrs["params"]))
 
     @property
     def scenario(self) -> dict[str, Any]:
-        return json.loads(self.dataset.attrs["scenario"])
+        return json.loads(self._attrs["scenario"])
 
     def __getitem__(self, name: str) -> np.ndarray:
+        if self._dataset is None:
+            t, columns, _, _ = self._parts
+            if name == "time":
+                return t
+            if name in columns:
+                return columns[name]
         return self.dataset[name].values
 
     @property
     def time(self) -> np.ndarray:
-        return self.dataset["time"].values
+        return self["time"]
 
     def metrics(self) -> dict[str, float]:
         """Figures of merit (see :mod:`slung.simulation.metrics`): errors [m], angles [rad], times [s]."""
-        return json.loads(self.dataset.attrs["metrics"])
+        return json.loads(self._attrs["metrics"])
 
     @property
     def dwells(self) -> list[tuple[float, float]]:
         """The reference's hover windows (start, end) [s]."""
-        return [tuple(d) for d in json.loads(self.dataset.attrs.get("dwells", "[]"))]
+        return [tuple(d) for d in json.loads(self._attrs.get("dwells", "[]"))]
 
     def save(self, path: str | Path) -> Path:
         """Write netCDF4 (h5netcdf) to ``path``; written to a temporary file, then renamed."""
@@ -110,6 +159,8 @@ class Result:
 
 def load_result(path: str | Path) -> Result:
     """Read a result saved with :meth:`Result.save`."""
+    import xarray as xr
+
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"no result file {path}")

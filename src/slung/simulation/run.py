@@ -15,7 +15,6 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from slung.control.antiswing import A_ON, A_SHAPER, AntiSwing, hold_reference, shape_input, shape_reference
 from slung.control.base import NAUX, Controller
@@ -557,17 +556,13 @@ def _to_result(
     dwells: tuple[tuple[float, float], ...],
     metrics: dict[str, float],
 ) -> Result:
-    ds = xr.Dataset(
-        {k: ("time", v, {"units": units.get(k, "")}) for k, v in data.items()},
-        coords={"time": ("time", t_log, {"units": "s"})},
-        attrs={
-            "status": status.name,
-            "status_message": message,
-            "params": json.dumps(sc.params.model_dump()),
-            "scenario": sc.model_dump_json(),
-            "slung_version": _version(),
-            "dwells": json.dumps([list(d) for d in dwells]),
-            "metrics": json.dumps(metrics),
-        },
-    )
-    return Result(ds)
+    attrs = {
+        "status": status.name,
+        "status_message": message,
+        "params": json.dumps(sc.params.model_dump()),
+        "scenario": sc.model_dump_json(),
+        "slung_version": _version(),
+        "dwells": json.dumps([list(d) for d in dwells]),
+        "metrics": json.dumps(metrics),
+    }
+    return Result.from_columns(t_log, data, units, attrs)
