@@ -91,7 +91,7 @@ def run(
 ) -> None:
     """Run one scenario: DIR/result.nc, DIR/metrics.json and the figures."""
     from slung.coop import is_cooperative
-    from slung.interface.report import write_run
+    from slung.interface.report_figures import write_run
     from slung.params import ParamsError
     from slung.scenarios.schema import load
     from slung.simulation import simulate

@@ -10,24 +10,20 @@ from __future__ import annotations
 import base64
 import html
 import json
+import os
 import shutil
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from slung.interface.bench_report import bench_section
 from slung.interface.cable_report import CABLE_SCENARIOS, cable_section
 from slung.interface.coop_report import coop_section
 from slung.interface.nn_report import nn_section
-from slung.interface.plots import (
-    ANALYSIS_FIGURES,
-    COMPARE_FIGURES,
-    FIGURES,
-    save_analysis,
-    save_comparisons,
-    save_figures,
-)
+from slung.interface.plots import ANALYSIS_FIGURES, COMPARE_FIGURES, FIGURES
 from slung.interface.real_sensing import real_section
 from slung.interface.report_animations import Animations
+from slung.interface.report_figures import FigurePool, run_metrics, write_run
 from slung.interface.robustness import ROBUSTNESS_SWEEPS, robustness_tables, run_robustness
 from slung.interface.wind_report import authority_section
 from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
@@ -97,21 +93,6 @@ def thesis_scenarios() -> list[str]:
     """Bundled scenarios marked as part of the thesis reproduction, in thesis-figure order."""
     scenarios = [load(n) for n in bundled()]
     return [sc.name for sc in sorted((sc for sc in scenarios if sc.report.thesis), key=_figure_key)]
-
-
-def run_metrics(result: Result) -> dict:
-    """A run's metrics.json: status, its sentence, the metrics (SI: angles in rad) and their units."""
-    metrics = result.metrics()
-    return {"status": result.status.name, "message": result.message, "metrics": metrics,
-            "units": {k: UNITS.get(k, "") for k in metrics}}  # fmt: skip
-
-
-def write_run(result: Result, out: Path) -> list[Path]:
-    """result.nc, metrics.json and the figures of one run into ``out``."""
-    out.mkdir(parents=True, exist_ok=True)
-    result.save(out / "result.nc")
-    _write(out / "metrics.json", json.dumps(run_metrics(result), indent=2))
-    return save_figures(result, out)
 
 
 def _img(path: Path) -> str:
@@ -302,7 +283,6 @@ def _swap(build: Path, out: Path) -> None:
 
 
 def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool, previous: Path) -> None:
-    from slung.simulation import simulate
     from slung.sweep.execute import warm
 
     out.mkdir(parents=True)
@@ -325,23 +305,60 @@ def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool, p
     for k, sc in enumerate(kinds.values()):  # numba compiles each loop once (cached afterwards)
         stage("compiling the kernels (numba; only the first time)", k, len(kinds))
         warm(sc)
-    results: dict[str, Result] = {}
-    n = len(scenarios)
-    for k, (name, sc) in enumerate(scenarios.items()):
-        results[name] = simulate(sc, progress=lambda f, k=k, name=name: stage(f"scenario {name}", k + f, n))
+    results = _run_all(scenarios, stage)
     anims = Animations(results, out, previous) if animations else None  # rendered beside the rest
+    jobs = []
+    for name in (n for part in _sections(names, others, scenarios) for n in part):
+        sc = scenarios[name]
+        runs = None
+        if sc.report.compare:
+            runs = {_label(sc): results[name]}
+            runs.update({_label(scenarios[o]): results[o] for o in sc.report.compare})
+        analysis = [g for g in sc.report.thesis_figures if g in ANALYSIS_FIGURES]
+        jobs.append((name, (results[name], out / name, runs, _compare_groups(sc), sc, analysis)))
+    figures = None
     try:
-        _write_all(out, names, others, scenarios, results, stage, anims)
+        figures = FigurePool(jobs)  # the sections' figures, drawn beside the sweeps and studies
+        _write_all(out, names, others, scenarios, results, stage, anims, figures)
     finally:
+        if figures is not None:
+            figures.stop()
         if anims is not None:
             anims.stop()
 
 
+def _run_all(scenarios: dict[str, Scenario], stage: Stage) -> dict[str, Result]:
+    """Every scenario's run, a thread per core (the compiled loop releases the GIL), in order."""
+    from slung.simulation import simulate
+
+    n = len(scenarios)
+    results: dict[str, Result] = {}
+    pool = ThreadPoolExecutor(os.cpu_count() or 1)
+    try:
+        futures = {pool.submit(simulate, sc): name for name, sc in scenarios.items()}
+        for done, future in enumerate(as_completed(futures)):
+            stage(f"scenario {futures[future]}", done, n)
+            results[futures[future]] = future.result()
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+    return {name: results[name] for name in scenarios}
+
+
+def _sections(
+    names: list[str], others: list[str], scenarios: dict[str, Scenario]
+) -> tuple[list[str], list[str], list[str], list[str]]:
+    """The report's run sections in order: the thesis's, the disturbed, the compared, the slack."""
+    disturbed = [n for n in others if scenarios[n].wind is not None]
+    compared = [n for n in others if scenarios[n].report.compare and scenarios[n].wind is None]
+    slack = [n for n in CABLE_SCENARIOS if n in others and n not in disturbed and n not in compared]
+    return names, disturbed, compared, slack
+
+
 def _write_all(
     out: Path, names: list[str], others: list[str], scenarios: dict[str, Scenario],
-    results: dict[str, Result], stage: Stage, anims: Animations | None,
+    results: dict[str, Result], stage: Stage, anims: Animations | None, pool: FigurePool,
 ) -> None:  # fmt: skip
-    """The sweeps, the NN study, every section's figures and the report's files."""
+    """The sweeps, the NN study, every section (its figures from ``pool``) and the report's files."""
     rob_md, rob_html, rob_figures = [], [], []
     for sweep_name in ROBUSTNESS_SWEEPS:
         ds, figs, spec = run_robustness(
@@ -358,33 +375,6 @@ def _write_all(
         out / "real", lambda done, total: stage("real rotors and sensors", done, total), results
     )
     summary = {}
-    n_sections = len(names) + sum(
-        1
-        for n in others
-        if scenarios[n].wind is not None or scenarios[n].report.compare or n in CABLE_SCENARIOS
-    )
-    written = []
-
-    def section(name: str) -> str:
-        stage("figures", len(written), n_sections)
-        written.append(name)
-        sc, result = scenarios[name], results[name]
-        figures = write_run(result, out / name)
-        if sc.report.compare:
-            runs = {_label(sc): result, **{_label(scenarios[o]): results[o] for o in sc.report.compare}}
-            figures += save_comparisons(runs, out / name, _compare_groups(sc))
-        analysis = [g for g in sc.report.thesis_figures if g in ANALYSIS_FIGURES]
-        if analysis:
-            figures += save_analysis(sc, out / name, analysis)
-        return _section(sc, result, figures)
-
-    sections = [section(name) for name in names]
-    disturbed = [n for n in others if scenarios[n].wind is not None]
-    wind_sections = [section(n) for n in disturbed]
-    compared = [n for n in others if scenarios[n].report.compare and scenarios[n].wind is None]
-    compare_sections = [section(n) for n in compared]
-    slack = [n for n in CABLE_SCENARIOS if n in others and n not in disturbed and n not in compared]
-    slack_sections = [section(n) for n in slack]
     cable_md, cable_html = cable_section(results)
     coop_md, coop_html, coop_metrics, coop_figs = coop_section(
         lambda d, n: stage("cooperative transport", d, n), out / "coop"
@@ -396,6 +386,12 @@ def _write_all(
     auth_md, auth_html, auth_fig = authority_section(
         out / "wind-authority", lambda d, n: stage("wind authority", d, n)
     )
+    figures = pool.wait(lambda done, total: stage("figures", done, total))
+    parts = _sections(names, others, scenarios)
+    sections, wind_sections, compare_sections, slack_sections = (
+        [_section(scenarios[n], results[n], figures[n]) for n in part] for part in parts
+    )
+    _, disturbed, compared, _ = parts
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
