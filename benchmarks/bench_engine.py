@@ -60,16 +60,22 @@ def first_call_compile_seconds() -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def warm_start_seconds() -> float:
-    """Wall time of a second process (numba cache warm): import, simulate a 1 s hover."""
+def warm_start_seconds(repeats: int = 5) -> float:
+    """Wall time of a second process (numba's cache and Python's bytecode cache warm: the
+    first run writes them, PYTHONDONTWRITEBYTECODE is dropped): import, simulate a 1 s hover,
+    exit; the best of ``repeats``."""
     code = (
         "import slung; from slung.scenarios.schema import load, Scenario; "
         "d = load('hover').model_dump(); d['duration'] = 1.0; slung.simulate(Scenario.from_dict(d))"
     )
-    subprocess.run([sys.executable, "-c", code], check=True)  # make sure the cache is warm
-    t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-c", code], check=True)
-    return time.perf_counter() - t0
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)  # make sure the caches are warm
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True, env=env)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def plant_us_per_step(n: int = 200_000) -> float:
