@@ -171,3 +171,29 @@ def test_summarize_says_what_collect_says(name):
     assert len(s.metrics) >= 10
     for key in ("time", "x", "phiL", "z_ref", "T1", "cable_state"):
         np.testing.assert_array_equal(s.columns[key], r[key])
+
+
+def test_a_run_read_through_its_metrics_and_signals_never_imports_xarray(tmp_path):
+    """A result builds its Dataset on first use: a fresh process that flies and reads status,
+    metrics and signals has not imported xarray (nor scipy.optimize); the Dataset, once asked
+    for, holds the very arrays read before (the time, an index, a copy), saves and loads back."""
+    import subprocess
+    import sys
+
+    code = f"""
+import sys
+import slung
+from slung.scenarios.schema import load
+r = slung.simulate(load("hover").model_copy(update={{"duration": 0.2}}))
+x, t, m = r["x"], r.time, r.metrics()
+assert r.status.name == "COMPLETED" and t.size == x.size > 1 and "rms_error" in m
+print(sorted(k for k in ("xarray", "pandas", "dask", "scipy.optimize") if k in sys.modules))
+ds = r.dataset
+assert ds["x"].values is x and (ds["time"].values == t).all() and ds.attrs["status"] == "COMPLETED"
+assert r["x"] is x and "xarray" in sys.modules
+back = slung.load_result(r.save({str(tmp_path / "r.nc")!r}))
+assert (back["x"] == x).all() and back.metrics() == m
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
