@@ -38,6 +38,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
+from scipy.linalg import solve_continuous_are
 
 from slung.control import flc
 from slung.control.base import RotorFailureInfo
@@ -129,7 +130,7 @@ def relaxed_hover(params: Params, dead: int = 2, partner_ratio: float = 0.0) -> 
 
     T0 = M * params.g / (2.0 + partner_ratio)
     omega0 = params.d * 2.0 * T0 / params.k_r
-    from scipy.optimize import fsolve  # here: scipy's import is 0.5 s of every start otherwise
+    from scipy.optimize import fsolve  # here, not at import: 0.4 s of every start otherwise
 
     sol, info, ok, msg = fsolve(residual, [omega0, 0.0, 0.0, T0], full_output=True, xtol=1e-13)
     if ok != 1 or np.max(np.abs(info["fvec"])) > 1e-8:
@@ -164,8 +165,6 @@ def linearization(params: Params, r: float, h: float) -> tuple[np.ndarray, np.nd
 
 def lqr_gain(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: float) -> np.ndarray:
     """K of u = -K z minimising the integral of z'Qz + R u^2."""
-    from scipy.linalg import solve_continuous_are
-
     P = solve_continuous_are(A, B, Q, np.array([[R]]))
     return (B.T @ P / R).ravel()
 

@@ -307,18 +307,9 @@ def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool, p
         warm(sc)
     results = _run_all(scenarios, stage)
     anims = Animations(results, out, previous) if animations else None  # rendered beside the rest
-    jobs = []
-    for name in (n for part in _sections(names, others, scenarios) for n in part):
-        sc = scenarios[name]
-        runs = None
-        if sc.report.compare:
-            runs = {_label(sc): results[name]}
-            runs.update({_label(scenarios[o]): results[o] for o in sc.report.compare})
-        analysis = [g for g in sc.report.thesis_figures if g in ANALYSIS_FIGURES]
-        jobs.append((name, (results[name], out / name, runs, _compare_groups(sc), sc, analysis)))
     figures = None
     try:
-        figures = FigurePool(jobs)  # the sections' figures, drawn beside the sweeps and studies
+        figures = FigurePool(_figure_jobs(out, names, others, scenarios, results))  # drawn beside the rest
         _write_all(out, names, others, scenarios, results, stage, anims, figures)
     finally:
         if figures is not None:
@@ -342,6 +333,22 @@ def _run_all(scenarios: dict[str, Scenario], stage: Stage) -> dict[str, Result]:
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
     return {name: results[name] for name in scenarios}
+
+
+def _figure_jobs(
+    out: Path, names: list[str], others: list[str], scenarios: dict[str, Scenario], results: dict[str, Result]
+) -> list[tuple[str, tuple]]:
+    """Each run section's job for :class:`FigurePool`: its run, folder, comparisons, analyses."""
+    jobs = []
+    for name in (n for part in _sections(names, others, scenarios) for n in part):
+        sc = scenarios[name]
+        runs = None
+        if sc.report.compare:
+            runs = {_label(sc): results[name]}
+            runs.update({_label(scenarios[o]): results[o] for o in sc.report.compare})
+        analysis = [g for g in sc.report.thesis_figures if g in ANALYSIS_FIGURES]
+        jobs.append((name, (results[name], out / name, runs, _compare_groups(sc), sc, analysis)))
+    return jobs
 
 
 def _sections(

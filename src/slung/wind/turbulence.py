@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.linalg import expm
 
 __all__ = ["KT", "SEVERITY_W20", "dryden_psd", "scales", "shaping_filter", "turbulence_series"]
 
@@ -103,8 +104,6 @@ def _discretize(A: np.ndarray, B: np.ndarray, dt: float, q: float) -> tuple[np.n
     M[:n, :n] = -A
     M[:n, n:] = q * np.outer(B, B)
     M[n:, n:] = A.T
-    from scipy.linalg import expm  # here: scipy's import is 0.5 s of every start otherwise
-
     E = expm(M * dt)
     Ad = E[n:, n:].T
     Qd = Ad @ E[:n, n:]
