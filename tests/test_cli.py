@@ -268,3 +268,12 @@ def test_reproduce_refuses_to_replace_a_folder_that_is_not_a_report(tmp_path):
     res = runner.invoke(app, ["reproduce", "--out", str(tmp_path)])
     assert res.exit_code == 2 and "is not a slung report" in res.output
     assert (tmp_path / "notes.txt").read_text() == "mine" and len(list(tmp_path.iterdir())) == 1
+
+
+def test_reproduce_into_a_folder_that_cannot_be_made_is_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    res = runner.invoke(app, ["reproduce", "--out", str(blocker / "sub")])
+    assert res.exit_code == 2 and "cannot write the report there" in res.output
+    assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]

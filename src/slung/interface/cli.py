@@ -304,6 +304,9 @@ def reproduce(
     except ParamsError as exc:
         _fail(str(exc))
         return
+    except OSError as exc:  # an --out that cannot be made or written (under a file, in /proc, full)
+        _fail(f"--out {out}: cannot write the report there ({exc.strerror or exc})")
+        return
     except KeyboardInterrupt:
         _fail_interrupted(f"{out} is as it was")
         return
