@@ -23,7 +23,7 @@ from slung.interface.nn_report import nn_section
 from slung.interface.plots import ANALYSIS_FIGURES, COMPARE_FIGURES, FIGURES
 from slung.interface.real_sensing import real_section
 from slung.interface.report_animations import Animations
-from slung.interface.report_figures import FigurePool, run_metrics, write_run
+from slung.interface.report_figures import FigurePool, run_metrics, write_run, write_text
 from slung.interface.robustness import ROBUSTNESS_SWEEPS, robustness_tables, run_robustness
 from slung.interface.wind_report import authority_section
 from slung.scenarios.schema import Scenario, ScenarioError, bundled, load
@@ -402,11 +402,11 @@ def _write_all(
     for name in [*names, *others]:
         summary[name] = {"status": results[name].status.name, **results[name].metrics()}
     units = {k: UNITS.get(k, "") for m in summary.values() for k in m if k != "status"}
-    _write(
+    write_text(
         out / "metrics.json",
         json.dumps({"units": units, "scenarios": summary, "cooperative": coop_metrics}, indent=2),
     )
-    _write(
+    write_text(
         out / "results.md",
         results_markdown(
             summary, names, others, "\n".join(rob_md), nn_md, real_md, cable_md, coop_md, bench_md, auth_md
@@ -485,15 +485,7 @@ costs tracking; the thesis's NN-FLC loses its attitude in the gust.</p>
 {"".join(f"<figure>{_img(p)}<figcaption>{nn_caption}</figcaption></figure>" for p in nn_figures)}
 </section>
 </body></html>"""
-    _write(out / "report.html", doc)
-
-
-def _write(path: Path, text: str) -> Path:
-    """Write ``text`` through a temporary file, so a partial file is never left."""
-    tmp = path.with_name(f".{path.name}.part")
-    tmp.write_text(text)
-    tmp.replace(path)
-    return path
+    write_text(out / "report.html", doc)
 
 
 def _compare_groups(sc: Scenario) -> list[str]:

@@ -22,7 +22,7 @@ from slung.interface.plots import save_analysis, save_comparisons, save_figures
 from slung.simulation.metrics import UNITS
 from slung.simulation.result import Result
 
-__all__ = ["FigurePool", "run_metrics", "section_figures", "write_run"]
+__all__ = ["FigurePool", "run_metrics", "section_figures", "write_run", "write_text"]
 
 
 def run_metrics(result: Result) -> dict:
@@ -36,11 +36,16 @@ def write_run(result: Result, out: Path) -> list[Path]:
     """result.nc, metrics.json and the figures of one run into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     result.save(out / "result.nc")
-    path = out / "metrics.json"
-    tmp = path.with_name(f".{path.name}.part")  # never a half-written file
-    tmp.write_text(json.dumps(run_metrics(result), indent=2))
-    tmp.replace(path)
+    write_text(out / "metrics.json", json.dumps(run_metrics(result), indent=2))
     return save_figures(result, out)
+
+
+def write_text(path: Path, text: str) -> Path:
+    """Write ``text`` through a temporary file, so a partial file is never left."""
+    tmp = path.with_name(f".{path.name}.part")
+    tmp.write_text(text)
+    tmp.replace(path)
+    return path
 
 
 def section_figures(

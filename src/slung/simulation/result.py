@@ -1,8 +1,9 @@
 """Simulation results: an xarray.Dataset over ``time`` with named signals, saved as netCDF.
 
 xarray is imported when a result's dataset is first used: a run read through its status,
-metrics and signals (``result["x"]``) never imports it (about 1.7 s of a second process's
-start on the 2-core AMD machine: xarray, pandas and, through xarray's duck-array probe, dask).
+metrics and signals (``result["x"]``) never imports it (xarray, pandas and, through xarray's
+duck-array probe, dask: about 1.7 s of a second process's start under a profiler on the 2-core
+AMD machine; docs/engine.md gives the start-up measured without one).
 """
 
 from __future__ import annotations
