@@ -9,8 +9,11 @@ import numpy as np
 import pytest
 
 from slung import Params
+from slung.simulation.loop import general_only
 
 DATA = Path(__file__).parent / "data"
+
+general_only()  # each test process flies every kind of run: one loop, not a variant first
 
 
 @pytest.fixture(scope="session")

@@ -13,9 +13,10 @@ from slung.control.fault_tolerant import ftc_step
 from slung.control.flc import flc_step
 from slung.control.hover import hover_step
 from slung.control.nnflc import nnflc_step
+from slung.control.registry import BUILTINS
 from slung.control.relaxed_hover import relaxed_step
 
-__all__ = ["controller_step"]
+__all__ = ["KERNELS", "controller_step"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -34,3 +35,8 @@ def controller_step(
         ftc_step(c, state, t, x, ref, cmd, aux)
     elif kind == 4:
         relaxed_step(c, state, t, x, ref, cmd, aux)
+
+
+KERNELS = tuple(cls.step_kernel for _, cls in BUILTINS)
+"""Each built-in's kernel ``(c, state, t, x, ref, cmd, aux)``, in ``kind`` order: a loop variant
+with one controller calls its kernel directly."""

@@ -321,7 +321,9 @@ def _build(out: Path, names: list[str] | None, stage: Stage, animations: bool, p
 def _run_all(scenarios: dict[str, Scenario], stage: Stage) -> dict[str, Result]:
     """Every scenario's run, a thread per core (the compiled loop releases the GIL), in order."""
     from slung.simulation import simulate
+    from slung.simulation.loop import general_only
 
+    general_only()  # many kinds of run: one loop with every path, not a variant first
     n = len(scenarios)
     results: dict[str, Result] = {}
     pool = ThreadPoolExecutor(os.cpu_count() or 1)

@@ -18,6 +18,8 @@ vehicle reaching z <= 0 has landed if |vz| <= land_vz, horizontal speed <= land_
 
 from __future__ import annotations
 
+import os
+import threading
 import types
 from collections.abc import Callable
 from typing import NamedTuple
@@ -26,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from slung.control.antiswing import A_ON, A_SHAPER, hold_reference, shape_input, shape_reference
-from slung.control.dispatch import controller_step
+from slung.control.dispatch import KERNELS, controller_step
 from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.actuators import AC_ON, AS_OMEGA
@@ -64,14 +66,18 @@ __all__ = [
     "ES",
     "LIM",
     "NES",
+    "PYTHON",
     "Logs",
     "LoopState",
     "Model",
     "Scratch",
     "Timing",
     "check_limits",
+    "general_only",
     "integrate_open_loop",
     "loop_for",
+    "loop_for_run",
+    "loop_variant",
     "new_logs",
     "new_scratch",
     "rk4_step",
@@ -271,7 +277,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
-        if estimating and es[ES_SENSED] != k + 1:  # measure, then correct the estimate
+        if _EST and estimating and es[ES_SENSED] != k + 1:  # measure, then correct the estimate
             es[ES_SENSED] = k + 1
             if imu_due(sens, k):  # the acceleration under the inputs held now (the accelerometer's)
                 deriv_h(x, u, es[ES_HROT], p, s.xd)
@@ -294,6 +300,7 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                     for i in (ix.PHIL, ix.THETAL, ix.DPHIL, ix.DTHETAL):
                         s.xz[i] = 0.0
                     xs = s.xz
+                r = ref
                 if shaper[A_ON] != 0.0 and shaper[A_SHAPER] == 0.0:  # the feedback: shape a copy
                     for i in range(NREF):
                         ref_c[i] = ref[i]
@@ -301,9 +308,11 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
                         shape_reference(shaper, shaper_state, xc, ref_c, cor)
                     else:  # held while the cable does not carry the load
                         hold_reference(cor, ref_c)
-                    _STEP(kind, c, cstate, t, xs, ref_c, cmd, aux)
-                else:
-                    _STEP(kind, c, cstate, t, xs, ref, cmd, aux)
+                    r = ref_c
+                if _KIND == _ANY:  # the dispatch (or a user's step)
+                    _STEP(kind, c, cstate, t, xs, r, cmd, aux)
+                elif _KIND != PYTHON:  # a variant's own controller kernel (loop_variant)
+                    _STEP(c, cstate, t, xs, r, cmd, aux)
         clipped = command_rotors(p, fail_time, t, cmd, False, thrusts, failed)
         if act[AC_ON] != 0.0:  # the actuators' stage: rotor lag (or the ideal rotors)
             h_rot = lagged_rotors(act, ast, p, dt, thrusts, failed, u)
@@ -333,19 +342,20 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         if k % log_every == 0:
             _log(int(es[ES_NLOG]), t, st, s, p, logs)
             es[ES_NLOG] += 1.0
-        if estimating:
+        if _EST and estimating:
             es[ES_HROT] = h_rot
             ekf_predict(est, xe, act, cmd, False)
-        if free or (hybrid and (cs[CS_MODE] != TAUT or t >= cp[C_RELEASE])):  # slack, grounded, let go
+        # the hybrid cable's own step while slack, grounded or let go
+        if _HYB and (free or (hybrid and (cs[CS_MODE] != TAUT or t >= cp[C_RELEASE]))):
             status = hybrid_step(
                 p, cp, cs, cw, c, lim, x, u, h_rot, dt, t, es, ES_ON_GROUND, ref[REF_Z], xn, kin
             )
         else:  # the flight step's RK4 (the coupled model), then its ground rules
             t_min = rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
             redo = False  # an event within the step: slack, or the load at the ground
-            if hybrid:
+            if _HYB and hybrid:
                 redo = t_min < 0.0 or (ground_on and load_may_touch(xn, p) and load_height(xn, p) <= 0.0)
-            if redo:
+            if _HYB and redo:
                 status = hybrid_step(
                     p, cp, cs, cw, c, lim, x, u, h_rot, dt, t, es, ES_ON_GROUND, ref[REF_Z], xn, kin
                 )
@@ -366,19 +376,91 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     es[ES_K] = float(k)
 
 
+_ANY = -2
+"""``_KIND`` of a loop that dispatches on ``Timing.kind`` at run time (through ``_STEP``)."""
+PYTHON = -1
+"""``_KIND`` of a loop whose controller is Python's (it never calls a compiled one)."""
 _STEP = controller_step
+_KIND = _ANY  # what this module's own compilation of the body holds: every path
+_EST = True
+_HYB = True
 run_loop = njit(cache=True, nogil=True, error_model="numpy")(_advance)
-"""The loop with the built-in controllers (``Timing.kind`` their registry index, or < 0 for a
-Python controller), cached on disk; see ``_advance``. It releases the GIL, so runs in
-threads advance in parallel (``slung.sweep``)."""
+"""The loop with every path: the built-in controllers (``Timing.kind`` their registry index, or
+< 0 for a Python controller), the sensors and estimator, the hybrid cable; cached on disk; see
+``_advance``. It releases the GIL, so runs in threads advance in parallel (``slung.sweep``).
+:func:`loop_variant` gives the same loop with only the paths that one run takes."""
 
 
-def loop_for(step) -> Callable[..., None]:
+def _body(name: str, step: Callable[..., None], kind: int, estimator: bool, hybrid: bool) -> Callable:
+    """``_advance`` with its switches bound: numba reads module constants as compile-time
+    constants and prunes the branches they close before typing them, so a variant compiles
+    only the paths its runs take (docs/engine.md, "Cold compile")."""
+    glb = {**_advance.__globals__, "_STEP": step, "_KIND": kind, "_EST": estimator, "_HYB": hybrid}
+    body = types.FunctionType(_advance.__code__, glb, name)
+    body.__qualname__ = name  # numba's cache is filed by name: one index per variant
+    return body
+
+
+_VARIANTS: dict[tuple[int, bool, bool], Callable[..., None]] = {}
+_VARIANTS_LOCK = threading.Lock()
+
+
+def loop_variant(kind: int, estimator: bool, hybrid: bool) -> Callable[..., None]:
+    """The loop compiled with only built-in controller ``kind`` (or :data:`PYTHON`: none), with
+    or without the sensors and estimator's stage, with or without the hybrid cable's; the same
+    numbers as :data:`run_loop` for a run it covers (one body). Cached on disk per variant,
+    compiled on first use; a run's must match its model: ``est[E_ON] != 0`` needs
+    ``estimator``, ``p[P_CABLE] != 0`` needs ``hybrid``."""
+    key = (int(kind), bool(estimator), bool(hybrid))
+    with _VARIANTS_LOCK:
+        loop = _VARIANTS.get(key)
+        if loop is None:
+            name = f"run_loop_k{key[0] + 2}_e{int(key[1])}_h{int(key[2])}"
+            step = KERNELS[key[0]] if key[0] >= 0 else controller_step  # (PYTHON: never called)
+            loop = _VARIANTS[key] = njit(cache=True, nogil=True, error_model="numpy")(_body(name, step, *key))
+        return loop
+
+
+_FIRST: list[tuple[int, bool, bool]] = []
+
+
+def _general_ready() -> bool:
+    """Whether :data:`run_loop` is compiled in this process or on disk (numba's cache index)."""
+    if run_loop.overloads:
+        return True
+    try:  # numba's private cache layout; if it moves, the answer is "not on disk"
+        return os.path.exists(run_loop._cache._cache_file._index_path)
+    except AttributeError:
+        return False
+
+
+def loop_for_run(kind: int, estimator: bool, hybrid: bool) -> Callable[..., None]:
+    """The loop a run flies in (the same numbers either way): :data:`run_loop` when it is
+    compiled already (here or on disk); else the first run's own variant (:func:`loop_variant`,
+    about half the cold compile), used again for runs of the same key, and :data:`run_loop`
+    for any other, so a process compiles at most one variant besides it."""
+    key = (int(kind), bool(estimator), bool(hybrid))
+    with _VARIANTS_LOCK:
+        if not _FIRST and not _general_ready():
+            _FIRST.append(key)
+        own = bool(_FIRST) and _FIRST[0] == key
+    return loop_variant(*key) if own else run_loop
+
+
+def general_only() -> None:
+    """From now on every run of this process flies :data:`run_loop` (a process that will fly
+    many kinds of run, such as ``slung reproduce``, so that it compiles one loop, not two)."""
+    with _VARIANTS_LOCK:
+        if not _FIRST:
+            _FIRST.append((_ANY, True, True))
+
+
+def loop_for(step, estimator: bool = True, hybrid: bool = True) -> Callable[..., None]:
     """The same loop compiled around a user's ``step(kind, c, cstate, t, x, ref, cmd, aux)``
-    (numba resolves ``_STEP`` when it compiles: one body, no function-typed argument, no copy).
+    (numba resolves ``_STEP`` when it compiles: one body, no function-typed argument, no copy),
+    with or without the estimator's and the hybrid cable's paths (as :func:`loop_variant`).
     Compiled on first use in each process, not cached."""
-    body = types.FunctionType(_advance.__code__, {**_advance.__globals__, "_STEP": step}, "run_loop_user")
-    return njit(nogil=True, error_model="numpy")(body)
+    return njit(nogil=True, error_model="numpy")(_body("run_loop_user", step, _ANY, estimator, hybrid))
 
 
 @njit(cache=True, error_model="numpy")

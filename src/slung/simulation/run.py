@@ -41,15 +41,16 @@ from slung.simulation.loop import (
     ES_TRK_MAX,
     LOGS,
     NES,
+    PYTHON,
     Logs,
     LoopState,
     Model,
     Scratch,
     Timing,
     loop_for,
+    loop_for_run,
     new_logs,
     new_scratch,
-    run_loop,
 )
 from slung.simulation.metrics import compute_metrics
 from slung.simulation.result import UNITS, Result
@@ -310,7 +311,11 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
     ctrl = prep.controller
     if tm.kind >= 0:
         chunk = tm.n_steps if progress is None else max(1, tm.n_steps // 50)
-        loop = _user_loop(ctrl) if isinstance(ctrl, CompiledController) else run_loop
+        est, hyb = m.est[E_ON] != 0.0, m.p[ix.P_CABLE] != 0.0
+        if isinstance(ctrl, CompiledController):
+            loop = _user_loop(ctrl, est, hyb)
+        else:
+            loop = loop_for_run(tm.kind, est, hyb)
         while es[ES_DONE] == 0.0:
             loop(m, tm, st, s, logs, -1, int(es[ES_K]) + chunk)
             if progress is not None:
@@ -320,7 +325,8 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
     cstate = st.cstate
     # the loop stops at each control sample after the measurements and the estimate there
     # (k_stop = -1: the first call only measures at t = 0)
-    run_loop(m, tm, st, s, logs, -1, tm.n_steps)
+    loop = loop_for_run(PYTHON, m.est[E_ON] != 0.0, m.p[ix.P_CABLE] != 0.0)
+    loop(m, tm, st, s, logs, -1, tm.n_steps)
     while es[ES_DONE] == 0.0:
         k = int(es[ES_K])
         t = k * tm.dt
@@ -336,7 +342,7 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
                 hold_reference(st.cor, ref_now)
         cstate, cmd = _checked(ctrl.step(cstate, t, xc, ref_now.copy()), t)
         st.cmd[:] = cmd
-        run_loop(m, tm, st, s, logs, k, tm.n_steps)
+        loop(m, tm, st, s, logs, k, tm.n_steps)
         if progress is not None:
             progress(min(es[ES_K] * tm.dt, duration) / duration)
     return prep
@@ -358,15 +364,19 @@ def _checked(out: object, t: float) -> tuple[object, np.ndarray]:
     return out[0], cmd
 
 
-_USER_LOOPS: weakref.WeakKeyDictionary[CompiledController, Callable[..., None]] = weakref.WeakKeyDictionary()
+_USER_LOOPS: weakref.WeakKeyDictionary[CompiledController, dict[tuple[bool, bool], Callable[..., None]]] = (
+    weakref.WeakKeyDictionary()
+)
 
 
-def _user_loop(ctrl: CompiledController) -> Callable[..., None]:
-    """The compiled loop around a user's kernel, built once per controller object."""
-    loop = _USER_LOOPS.get(ctrl)
-    if loop is None:
-        loop = _USER_LOOPS[ctrl] = loop_for(ctrl.dispatch_step)
-    return loop
+def _user_loop(ctrl: CompiledController, estimator: bool, hybrid: bool) -> Callable[..., None]:
+    """The compiled loop around a user's kernel, built once per controller object and the
+    stages its runs take (``loop.loop_for``)."""
+    loops = _USER_LOOPS.setdefault(ctrl, {})
+    key = (bool(estimator), bool(hybrid))
+    if key not in loops:
+        loops[key] = loop_for(ctrl.dispatch_step, *key)
+    return loops[key]
 
 
 @dataclass(frozen=True)
