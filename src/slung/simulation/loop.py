@@ -426,7 +426,8 @@ _FIRST: list[tuple[int, bool, bool]] = []
 
 def _general_ready() -> bool:
     """Whether :data:`run_loop` is compiled in this process or on disk (numba's cache index)."""
-    if run_loop.overloads:
+    overloads = getattr(run_loop, "overloads", None)
+    if overloads is None or overloads:  # (None: NUMBA_DISABLE_JIT, nothing to compile)
         return True
     try:  # numba's private cache layout; if it moves, the answer is "not on disk"
         return os.path.exists(run_loop._cache._cache_file._index_path)
