@@ -52,6 +52,18 @@ def test_a_variant_flies_the_same_numbers_as_the_loop_with_every_path(name, key)
     assert not key[1] or np.all(logs.xh[:-1, ix.Z] != 0.0)
 
 
+@pytest.mark.parametrize("name", ["square-flc-load-real", "square-nnflc-load-real", "takeoff"])
+def test_a_variant_refuses_a_run_it_does_not_cover(name):
+    """The FLC's variant without the estimator: not for the EKF's run, the NN-FLC, the hover
+    controller; a run that takes fewer paths (the rod, not the hybrid cable) it flies alike."""
+    sc = _short(name, 1.0)
+    with pytest.raises(ValueError, match="without a path the run takes"):
+        _fly(sc, loop.loop_variant(1, False, True))
+    rod = _short("eight-flc", 3.0)
+    assert _key(rod) == (1, False, False)
+    assert np.array_equal(_fly(rod, loop.loop_variant(1, False, True))[1].x, _fly(rod, loop.run_loop)[1].x)
+
+
 def _called_globals(kind: int, estimator: bool, hybrid: bool) -> set[str]:
     """The globals a variant's body still refers to after numba's dead-branch pruning (what
     its compilation types and compiles)."""

@@ -274,6 +274,8 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
     hybrid = p[ix.P_CABLE] != 0.0  # the hybrid cable (plant.cable), else the rod
     free = hybrid and cp[C_MODEL] == ELASTIC  # always the free bodies
     ground_on = lim[LIM_GROUND] != 0.0
+    if (_KIND != _ANY and kind != _KIND) or (not _EST and estimating) or (not _HYB and hybrid):
+        raise ValueError("this loop variant was compiled without a path the run takes (loop_variant)")
     k = int(es[ES_K])
     while k < n_steps and k < k_end and es[ES_DONE] == 0.0:
         t = k * dt
@@ -409,8 +411,8 @@ def loop_variant(kind: int, estimator: bool, hybrid: bool) -> Callable[..., None
     """The loop compiled with only built-in controller ``kind`` (or :data:`PYTHON`: none), with
     or without the sensors and estimator's stage, with or without the hybrid cable's; the same
     numbers as :data:`run_loop` for a run it covers (one body). Cached on disk per variant,
-    compiled on first use; a run's must match its model: ``est[E_ON] != 0`` needs
-    ``estimator``, ``p[P_CABLE] != 0`` needs ``hybrid``."""
+    compiled on first use. A run it does not cover (another controller, ``est[E_ON] != 0``
+    without ``estimator``, ``p[P_CABLE] != 0`` without ``hybrid``) raises ValueError."""
     key = (int(kind), bool(estimator), bool(hybrid))
     with _VARIANTS_LOCK:
         loop = _VARIANTS.get(key)
