@@ -25,6 +25,7 @@ from slung.bench.families import FAMILIES, SUITE_VERSION, task_rng
 from slung.bench.feasibility import air_angle_peak
 from slung.bench.score import SCORED, leaderboard, relative, scores
 from slung.scenarios.schema import Scenario, ScenarioError, did_you_mean
+from slung.simulation.loop import general_only
 
 __all__ = ["QUICK", "REPORT_FIRST", "TUNE_SEEDS", "BenchError", "load_bench", "run", "seed_range", "write"]
 
@@ -281,6 +282,8 @@ def run(
             f"entrant {idle[0]} enters none of these families ({', '.join(fams)}); "
             "slung bench --list says who flies what"
         )
+    if len(ents) > 1:  # many kinds of run: one loop with every path, not a variant first
+        general_only()
     done = [0]
     t0 = time.perf_counter()
 
