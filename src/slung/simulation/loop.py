@@ -6,9 +6,11 @@ inside the loop. The loop can run to the end in one call (compiled controllers) 
 control sample and hand back to Python (``Timing.kind < 0``: a Python controller): both use this
 one loop, so the semantics are identical.
 
-One body, two compilations: :func:`run_loop` for the built-ins (the dispatch of
-``control/dispatch.py`` baked in, cached on disk) and :func:`loop_for` for a user's compiled
-step (compiled once per process: numba cannot cache a kernel specialised on a function).
+One body, compiled three ways: :data:`run_loop` with every path (the dispatch of
+``control/dispatch.py`` baked in, cached on disk), :func:`loop_variant` with only the paths of
+one kind of run (cached on disk; :func:`loop_for_run` says which a run gets), and
+:func:`loop_for` around a user's compiled step (compiled once per process: numba cannot cache a
+kernel specialised on a function).
 
 Ground contact (docs/engine.md): the ground is the plane z = 0 for the vehicle's CG. A vehicle
 resting there stays put (velocities and rates zero) until a step would lift it. An airborne
@@ -396,7 +398,7 @@ run_loop = njit(cache=True, nogil=True, error_model="numpy")(_advance)
 def _body(name: str, step: Callable[..., None], kind: int, estimator: bool, hybrid: bool) -> Callable:
     """``_advance`` with its switches bound: numba reads module constants as compile-time
     constants and prunes the branches they close before typing them, so a variant compiles
-    only the paths its runs take (docs/engine.md, "Cold compile")."""
+    only the paths its runs take (docs/engine.md, "The loop's variants")."""
     glb = {**_advance.__globals__, "_STEP": step, "_KIND": kind, "_EST": estimator, "_HYB": hybrid}
     body = types.FunctionType(_advance.__code__, glb, name)
     body.__qualname__ = name  # numba's cache is filed by name: one index per variant
@@ -439,9 +441,10 @@ def _general_ready() -> bool:
 
 def loop_for_run(kind: int, estimator: bool, hybrid: bool) -> Callable[..., None]:
     """The loop a run flies in (the same numbers either way): :data:`run_loop` when it is
-    compiled already (here or on disk); else the first run's own variant (:func:`loop_variant`,
-    about half the cold compile), used again for runs of the same key, and :data:`run_loop`
-    for any other, so a process compiles at most one variant besides it."""
+    compiled already (here or on disk); else the first run's own variant (:func:`loop_variant`:
+    a hover's cold compile halved on the AMD machine, docs/engine.md), used again for runs of
+    the same key, and :data:`run_loop` for any other, so a process compiles at most one
+    variant besides it."""
     key = (int(kind), bool(estimator), bool(hybrid))
     with _VARIANTS_LOCK:
         if not _FIRST and not _general_ready():
