@@ -15,7 +15,9 @@ SCRIPT = textwrap.dedent(
     import numpy as np
     import slung
     from slung.scenarios.schema import Scenario, load
+    from slung.simulation.loop import general_only
 
+    general_only()  # every kind of run: one loop, as in the suite's own processes
     data = load("hover").model_dump()
     data.update(duration=0.3, log_period=0.001)
     data["initial"].update(position=(0.4, -0.2, 5.0), load_angles=(0.2, -0.1), rates=(0.1, 0.0, 0.2))
