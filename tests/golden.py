@@ -169,7 +169,9 @@ def mismatches(got: dict, expected: dict) -> list[str]:
 def _snapshots(data_of: dict[str, dict]) -> dict[str, dict]:
     import slung
     from slung.scenarios.schema import Scenario
+    from slung.simulation.loop import general_only
 
+    general_only()  # every kind of run: one loop (the same numbers as a variant's)
     return {name: snapshot(slung.simulate(Scenario.from_dict(d))) for name, d in data_of.items()}
 
 
