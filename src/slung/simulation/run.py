@@ -41,7 +41,6 @@ from slung.simulation.loop import (
     ES_TRK_MAX,
     LOGS,
     NES,
-    PYTHON,
     Logs,
     LoopState,
     Model,
@@ -309,13 +308,13 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
     m, tm, st, s, logs = prep.model, prep.timing, prep.state, prep.scratch, prep.logs
     es, duration = st.es, prep.scenario.duration
     ctrl = prep.controller
+    est, hyb = m.est[E_ON] != 0.0, m.p[ix.P_CABLE] != 0.0
+    if isinstance(ctrl, CompiledController):
+        loop = _user_loop(ctrl, est, hyb)
+    else:  # (tm.kind is PYTHON for a Python controller)
+        loop = loop_for_run(tm.kind, est, hyb)
     if tm.kind >= 0:
         chunk = tm.n_steps if progress is None else max(1, tm.n_steps // 50)
-        est, hyb = m.est[E_ON] != 0.0, m.p[ix.P_CABLE] != 0.0
-        if isinstance(ctrl, CompiledController):
-            loop = _user_loop(ctrl, est, hyb)
-        else:
-            loop = loop_for_run(tm.kind, est, hyb)
         while es[ES_DONE] == 0.0:
             loop(m, tm, st, s, logs, -1, int(es[ES_K]) + chunk)
             if progress is not None:
@@ -325,7 +324,6 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
     cstate = st.cstate
     # the loop stops at each control sample after the measurements and the estimate there
     # (k_stop = -1: the first call only measures at t = 0)
-    loop = loop_for_run(PYTHON, m.est[E_ON] != 0.0, m.p[ix.P_CABLE] != 0.0)
     loop(m, tm, st, s, logs, -1, tm.n_steps)
     while es[ES_DONE] == 0.0:
         k = int(es[ES_K])
@@ -333,7 +331,7 @@ def run(prep: Prepared, progress: Callable[[float], None] | None = None) -> Prep
         evaluate_into(m.ref_table, t, ref_now)
         if m.shaper[A_SHAPER] != 0.0:
             shape_input(m.shaper, m.ref_table, t, ref_now, np.empty(12), st.cor)
-        xc = (st.xh if m.est[E_ON] != 0.0 else st.x).copy()
+        xc = (st.xh if est else st.x).copy()
         if carries(m.p, m.cable, st.cs):
             shape_reference(m.shaper, st.shaper_state, xc, ref_now, st.cor)
         else:  # as in the compiled loop: no load inputs, the delayed feedback held
