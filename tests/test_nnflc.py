@@ -300,3 +300,26 @@ def test_the_forward_pass_is_the_two_layer_network_in_each_units_own_order(L):
         yr.append(a)
     assert z.tolist() == zr and sig.tolist() == sr and y.tolist() == yr
     np.testing.assert_allclose(y, w.reshape(L + 1, n_out).T @ sr, rtol=1e-12)
+
+
+@pytest.mark.parametrize("period", [0.001, 0.002])
+def test_the_logged_weight_norms_are_those_of_the_weights_flown(period):
+    """The norms are taken where the loop logs (not at each sample): the last sample logged holds
+    the Frobenius norms of the inner network's W and V and the outer network's W as the run left
+    them; with the norms missing from the log, or read from the wrong block, this fails."""
+    from slung.control.nnflc import N_IN, N_IN_O, N_OUT, N_OUT_O, S_V, _block
+    from slung.simulation.run import collect, prepare, run
+
+    data = load("square-nnflc").model_dump()
+    data.update(duration=25.0, control_period=period)
+    data["controller"]["gains"] = {"nn": {"outer": True, "F_attitude": 2.0}}
+    prep = run(prepare(Scenario.from_dict(data)))
+    r = collect(prep)
+    s, L, Lo = prep.state.cstate, 10, 10
+    iw = S_V + N_IN * L
+    v, w = s[S_V:iw], s[iw : iw + (L + 1) * N_OUT]
+    io = S_V + _block(N_IN, L, N_OUT) + N_IN_O * Lo
+    w_outer = s[io : io + (Lo + 1) * N_OUT_O]
+    assert min(np.linalg.norm(v), np.linalg.norm(w), np.linalg.norm(w_outer)) > 1e-3  # all learning
+    for name, weights in (("V_norm", v), ("W_norm", w), ("W_outer_norm", w_outer)):
+        assert r[name][-1] == pytest.approx(np.linalg.norm(weights), rel=1e-12), name

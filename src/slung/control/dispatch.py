@@ -12,11 +12,11 @@ from numba import njit
 from slung.control.fault_tolerant import ftc_step
 from slung.control.flc import flc_step
 from slung.control.hover import hover_step
-from slung.control.nnflc import nnflc_step
+from slung.control.nnflc import nnflc_signals, nnflc_step
 from slung.control.registry import BUILTINS
 from slung.control.relaxed_hover import relaxed_step
 
-__all__ = ["KERNELS", "controller_step"]
+__all__ = ["KERNELS", "SIGNALS", "controller_signals", "controller_step"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -37,6 +37,17 @@ def controller_step(
         relaxed_step(c, state, t, x, ref, cmd, aux)
 
 
+@njit(cache=True, error_model="numpy")
+def controller_signals(kind: int, c: np.ndarray, state: np.ndarray, aux: np.ndarray) -> None:
+    """The logged-only signals of built-in ``kind`` into ``aux`` (its ``signals_kernel``), where
+    the loop logs; only the NN-FLC has any."""
+    if kind == 2:
+        nnflc_signals(c, state, aux)
+
+
 KERNELS = tuple(cls.step_kernel for _, cls in BUILTINS)
 """Each built-in's kernel ``(c, state, t, x, ref, cmd, aux)``, in ``kind`` order: a loop variant
 with one controller calls its kernel directly."""
+
+SIGNALS = tuple(cls.signals_kernel for _, cls in BUILTINS)
+"""Each built-in's ``signals_kernel`` ``(c, state, aux)``, in ``kind`` order (for a loop variant)."""

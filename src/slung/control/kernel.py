@@ -6,20 +6,30 @@ from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
+from numba import njit
 
 from slung.control.base import NAUX
 from slung.params import Params
 
-__all__ = ["KernelController"]
+__all__ = ["KernelController", "no_signals"]
+
+
+@njit(cache=True)
+def no_signals(c: np.ndarray, state: np.ndarray, aux: np.ndarray) -> None:
+    """The ``signals_kernel`` of a controller whose step writes every signal it logs."""
 
 
 class KernelController:
     """Base of the compiled controllers: ``step_kernel`` is the numba step (the contract of
     ``slung.control.base``), ``parameters()`` its flat array, ``signals`` the names and units of
     the ``aux`` entries it writes. ``step`` runs one sample of that kernel from Python, so a
-    compiled controller can also be driven by hand or through the Python path."""
+    compiled controller can also be driven by hand or through the Python path.
+    ``signals_kernel(c, state, aux)`` writes the signals that are only logged, not needed by
+    the next sample, from the state (the NN-FLC's weight norms): the loop calls it where it
+    logs, so a signal logged once in ten samples is not computed at all ten."""
 
     step_kernel: ClassVar[Callable[..., None]]
+    signals_kernel: ClassVar[Callable[..., None]] = staticmethod(no_signals)
     signals: ClassVar[dict[str, str]] = {}
 
     def parameters(self) -> np.ndarray:  # pragma: no cover - every subclass defines it

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["BIAS", "FULL", "OUTPUT", "forward", "update"]
+__all__ = ["BIAS", "FULL", "OUTPUT", "forward", "norms", "update"]
 
 FULL, OUTPUT, BIAS = 1, 2, 3
 
@@ -82,14 +82,16 @@ def update(
     v: np.ndarray, w: np.ndarray, xin: np.ndarray, n_in: int, L: int, n_out: int,
     z: np.ndarray, sig: np.ndarray, gamma: np.ndarray, f: np.ndarray, f0: int, g: float, kappa: float,
     plain: bool, dt: float, tmp: np.ndarray, mode: int = FULL,
-) -> tuple[float, float]:  # fmt: skip
+) -> None:  # fmt: skip
     """One forward-Euler step of the tuning laws (``mode``: FULL, OUTPUT or BIAS); ``z``, ``sig``
     from :func:`forward` at (v, w); ``f[f0 + c]`` the output-layer rate of output channel c
     (F = diag(f) acting on the output side, so each channel learns at its own rate; an offset
     into the caller's parameter array, not a slice: a view per sample costs).
 
-    tmp: scratch of at least L floats (receives sigma_hat'^T W gamma). Returns the squared
-    Frobenius norms of the new W and V (computed on the way).
+    tmp: scratch of at least L floats (receives sigma_hat'^T W gamma). The weights' norms are
+    :func:`norms`, taken where they are logged: summed here on the way, they cost the NN-FLC's
+    sample about 80 ns (a chain of 254 dependent additions) at every sample, for a signal
+    logged at one sample in ten.
     """
     gn = 0.0
     for c in range(n_out):
@@ -105,11 +107,8 @@ def update(
     kap = 0.0 if plain else kappa
     decay_v = 0.0 if plain else kappa * g * gn
     # W update: F sigma_hat gamma^T - F (sigma_hat' V^T x) gamma^T - kappa F |gamma| W
-    wn = 0.0
     for k in range(L + 1):
         if mode == BIAS and k > 0:  # the hidden rows stay as they are
-            for c in range(n_out):
-                wn += w[k * n_out + c] ** 2
             continue
         a = sig[k]
         if not plain and k > 0:
@@ -118,20 +117,24 @@ def update(
         for c in range(n_out):
             idx = k * n_out + c
             fc = f[f0 + c]
-            wk = w[idx] + dt * (fc * a * gamma[c] - kap * fc * gn * w[idx])
-            w[idx] = wk
-            wn += wk * wk
+            w[idx] = w[idx] + dt * (fc * a * gamma[c] - kap * fc * gn * w[idx])
     # V update: G x r^T - kappa G |gamma| V
-    vn = 0.0
     if mode != FULL:  # the hidden layer is fixed
-        for idx in range(n_in * L):
-            vn += v[idx] * v[idx]
-        return wn, vn
+        return
     for i in range(n_in):
         gxi = g * xin[i]
         for j in range(L):
             idx = i * L + j
-            vk = v[idx] + dt * (gxi * tmp[j] - decay_v * v[idx])
-            v[idx] = vk
-            vn += vk * vk
+            v[idx] = v[idx] + dt * (gxi * tmp[j] - decay_v * v[idx])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def norms(v: np.ndarray, w: np.ndarray, n_in: int, L: int, n_out: int) -> tuple[float, float]:
+    """The squared Frobenius norms of W and V, each summed in the order of its flat array."""
+    wn = 0.0
+    for idx in range((L + 1) * n_out):
+        wn += w[idx] * w[idx]
+    vn = 0.0
+    for idx in range(n_in * L):
+        vn += v[idx] * v[idx]
     return wn, vn

@@ -50,13 +50,13 @@ from slung.control import flc
 from slung.control.base import ControllerSpec
 from slung.control.flc import F_G, F_KV, F_LAM, F_M, F_SIGN, FLCGains, flc_parameters
 from slung.control.kernel import KernelController
-from slung.control.nn import BIAS, FULL, OUTPUT, forward, update
+from slung.control.nn import BIAS, FULL, OUTPUT, forward, norms, update
 from slung.layout import Layout
 from slung.params import Params
 from slung.plant import layout as ix
 from slung.trajectory.segments import REF_AZ, REF_PSI, REF_VX, REF_VY, REF_VZ, REF_Z
 
-__all__ = ["NNFLCController", "NNFLCGains", "NNFLCSpec", "NNGains", "nnflc_step"]
+__all__ = ["NNFLCController", "NNFLCGains", "NNFLCSpec", "NNGains", "nnflc_signals", "nnflc_step"]
 
 N_IN = 21
 N_OUT = 4
@@ -245,9 +245,10 @@ def nnflc_step(
     c: np.ndarray, s: np.ndarray, t: float, x: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
     aux: np.ndarray,
 ) -> None:  # fmt: skip
-    """One NN-FLC sample. aux: phi_d, theta_d, |W|, |V|, nn_phi, nn_theta, nn_psi, nn_z,
-    then the filtered phi_d, theta_d with their rates and accelerations, then the filtered yaw
-    reference with its rate and acceleration; with the outer network nn_x, nn_y, |W_o|."""
+    """One NN-FLC sample. aux: phi_d, theta_d, (|W|, |V|: :func:`nnflc_signals`), nn_phi,
+    nn_theta, nn_psi, nn_z, then the filtered phi_d, theta_d with their rates and accelerations,
+    then the filtered yaw reference with its rate and acceleration; with the outer network nn_x,
+    nn_y (and |W_o|)."""
     L = int(c[N_L])
     v, w, xin, sig, z, tmp, gam = _network(s, S_V, N_IN, L, N_OUT)
 
@@ -348,15 +349,8 @@ def nnflc_step(
     s[S_UPREV] = cmd[0]
     s[S_NUZPREV] = nu_z
     if c[N_LEARN] != 0.0:
-        wn, vn = update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c, N_FC, c[N_GG], c[N_KAPPA],
-                        c[N_PLAIN] != 0.0, c[flc.F_TS], tmp, int(c[N_LEARN]))  # fmt: skip
-    else:
-        wn = 0.0
-        for k in range((L + 1) * N_OUT):
-            wn += w[k] * w[k]
-        vn = 0.0
-        for k in range(N_IN * L):
-            vn += v[k] * v[k]
+        update(v, w, xin, N_IN, L, N_OUT, z, sig, gam, c, N_FC, c[N_GG], c[N_KAPPA],
+               c[N_PLAIN] != 0.0, c[flc.F_TS], tmp, int(c[N_LEARN]))  # fmt: skip
     if c[N_OUTER] != 0.0:
         s[S_OCOUNT] += 1.0
         if s[S_OCOUNT] >= c[N_OEVERY]:  # its first sample after outer_period, then every one
@@ -364,8 +358,6 @@ def nnflc_step(
             _outer_network(c, s, x, ref, S_V + _block(N_IN, L, N_OUT), aux)
     aux[0] = phi_d
     aux[1] = theta_d
-    aux[2] = math.sqrt(wn)
-    aux[3] = math.sqrt(vn)
     aux[8] = pf
     aux[9] = tf
     aux[10] = dpf
@@ -383,7 +375,7 @@ def _outer_network(
 ) -> None:
     """The outer network's sample (every N_OEVERY control samples): outputs into s[S_AXO],
     s[S_AYO] (and aux[17:19], held between its samples), then its tuning on gamma_o over its own
-    period; its block of the state starts at i0; aux[19] = |W_o|."""
+    period; its block of the state starts at i0."""
     L = int(c[N_LO])
     v, w, xin, sig, z, tmp, gam = _network(s, i0, N_IN_O, L, N_OUT_O)
     vdx, vdy = flc.velocity_demand(c, x, ref)
@@ -404,13 +396,26 @@ def _outer_network(
     s[S_AXO] = aux[17]
     s[S_AYO] = aux[18]
     if c[N_LEARN] != 0.0:
-        wn, _ = update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, c, N_FCO, c[N_GO], c[N_KAPPAO],
-                       c[N_PLAIN] != 0.0, c[flc.F_TS] * c[N_OEVERY], tmp, int(c[N_LEARN]))  # fmt: skip
-    else:
-        wn = 0.0
-        for k in range((L + 1) * N_OUT_O):
-            wn += w[k] * w[k]
-    aux[19] = math.sqrt(wn)
+        update(v, w, xin, N_IN_O, L, N_OUT_O, z, sig, gam, c, N_FCO, c[N_GO], c[N_KAPPAO],
+               c[N_PLAIN] != 0.0, c[flc.F_TS] * c[N_OEVERY], tmp, int(c[N_LEARN]))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def nnflc_signals(c: np.ndarray, s: np.ndarray, aux: np.ndarray) -> None:
+    """The weights' norms into aux (|W|, |V| at 2, 3; |W_o| at 19 with the outer network), from
+    the state's weights: the loop calls it where it logs, not at every sample (the weights
+    change only at a sample, so these are the norms after the last one, bit for bit)."""
+    L = int(c[N_L])
+    iw = S_V + N_IN * L
+    wn, vn = norms(s[S_V:iw], s[iw : iw + (L + 1) * N_OUT], N_IN, L, N_OUT)
+    aux[2] = math.sqrt(wn)
+    aux[3] = math.sqrt(vn)
+    if c[N_OUTER] != 0.0:
+        Lo = int(c[N_LO])
+        i0 = S_V + _block(N_IN, L, N_OUT)
+        iw = i0 + N_IN_O * Lo
+        wn, _ = norms(s[i0:iw], s[iw : iw + (Lo + 1) * N_OUT_O], N_IN_O, Lo, N_OUT_O)
+        aux[19] = math.sqrt(wn)
 
 
 class NNFLCController(KernelController):
@@ -418,6 +423,7 @@ class NNFLCController(KernelController):
     optionally, M g; with ``model = "nominal"`` the FLC's whole model)."""
 
     step_kernel = staticmethod(nnflc_step)
+    signals_kernel = staticmethod(nnflc_signals)
     signals: ClassVar[dict[str, str]] = {
         "phi_d": "rad", "theta_d": "rad", "W_norm": "1", "V_norm": "1",
         "nn_phi": "N m", "nn_theta": "N m", "nn_psi": "N m", "nn_z": "N",

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from slung.control.antiswing import A_ON, A_SHAPER, hold_reference, shape_input, shape_reference
-from slung.control.dispatch import KERNELS, controller_step
+from slung.control.dispatch import KERNELS, SIGNALS, controller_signals, controller_step
 from slung.layout import Layout
 from slung.plant import layout as ix
 from slung.plant.actuators import AC_ON, AS_OMEGA
@@ -344,6 +344,10 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
         else:
             es[ES_TRK_RUN] = 0.0
         if k % log_every == 0:
+            if _KIND == _ANY:  # the signals only logged (the NN-FLC's weight norms)
+                _SIGNALS(kind, c, cstate, aux)
+            elif _KIND != PYTHON:
+                _SIGNALS(c, cstate, aux)
             _log(int(es[ES_NLOG]), t, st, s, p, logs)
             es[ES_NLOG] += 1.0
         if _EST and estimating:
@@ -375,6 +379,10 @@ def _advance(m: Model, tm: Timing, st: LoopState, s: Scratch, logs: Logs, k_stop
             evaluate_into(ref_table, k * dt, ref)
             if shaper[A_SHAPER] != 0.0:
                 shape_input(shaper, ref_table, k * dt, ref, ref_c, cor)
+            if _KIND == _ANY:
+                _SIGNALS(kind, c, cstate, aux)
+            elif _KIND != PYTHON:
+                _SIGNALS(c, cstate, aux)
             _log(int(es[ES_NLOG]), k * dt, st, s, p, logs)
             es[ES_NLOG] += 1.0
     es[ES_K] = float(k)
@@ -385,6 +393,7 @@ _ANY = -2
 PYTHON = -1
 """``_KIND`` of a loop whose controller is Python's (it never calls a compiled one)."""
 _STEP = controller_step
+_SIGNALS = controller_signals  # (kind, c, cstate, aux); a variant's: (c, cstate, aux)
 _KIND = _ANY  # what this module's own compilation of the body holds: every path
 _EST = True
 _HYB = True
@@ -395,11 +404,22 @@ run_loop = njit(cache=True, nogil=True, error_model="numpy")(_advance)
 :func:`loop_variant` gives the same loop with only the paths that one run takes."""
 
 
-def _body(name: str, step: Callable[..., None], kind: int, estimator: bool, hybrid: bool) -> Callable:
+@njit(cache=True)
+def _no_signals(kind: int, c: np.ndarray, cstate: np.ndarray, aux: np.ndarray) -> None:
+    """A user's compiled controller writes its signals in its step."""
+
+
+def _body(
+    name: str, step: Callable[..., None], kind: int, estimator: bool, hybrid: bool,
+    signals: Callable[..., None] = controller_signals,
+) -> Callable:  # fmt: skip
     """``_advance`` with its switches bound: numba reads module constants as compile-time
     constants and prunes the branches they close before typing them, so a variant compiles
     only the paths its runs take (docs/engine.md, "The loop's variants")."""
-    glb = {**_advance.__globals__, "_STEP": step, "_KIND": kind, "_EST": estimator, "_HYB": hybrid}
+    glb = {
+        **_advance.__globals__, "_STEP": step, "_SIGNALS": signals, "_KIND": kind, "_EST": estimator,
+        "_HYB": hybrid,
+    }  # fmt: skip
     body = types.FunctionType(_advance.__code__, glb, name)
     body.__qualname__ = name  # numba's cache is filed by name: one index per variant
     return body
@@ -420,8 +440,12 @@ def loop_variant(kind: int, estimator: bool, hybrid: bool) -> Callable[..., None
         loop = _VARIANTS.get(key)
         if loop is None:
             name = f"run_loop_k{key[0] + 2}_e{int(key[1])}_h{int(key[2])}"
-            step = KERNELS[key[0]] if key[0] >= 0 else controller_step  # (PYTHON: never called)
-            loop = _VARIANTS[key] = njit(cache=True, nogil=True, error_model="numpy")(_body(name, step, *key))
+            step, signals = controller_step, controller_signals  # (PYTHON: neither is called)
+            if key[0] >= 0:
+                step, signals = KERNELS[key[0]], SIGNALS[key[0]]
+            loop = _VARIANTS[key] = njit(cache=True, nogil=True, error_model="numpy")(
+                _body(name, step, *key, signals=signals)
+            )
         return loop
 
 
@@ -466,7 +490,8 @@ def loop_for(step, estimator: bool = True, hybrid: bool = True) -> Callable[...,
     (numba resolves ``_STEP`` when it compiles: one body, no function-typed argument, no copy),
     with or without the estimator's and the hybrid cable's paths (as :func:`loop_variant`).
     Compiled on first use in each process, not cached."""
-    return njit(nogil=True, error_model="numpy")(_body("run_loop_user", step, _ANY, estimator, hybrid))
+    body = _body("run_loop_user", step, _ANY, estimator, hybrid, signals=_no_signals)
+    return njit(nogil=True, error_model="numpy")(body)
 
 
 @njit(cache=True, error_model="numpy")
