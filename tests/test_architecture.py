@@ -108,7 +108,8 @@ def test_the_contract_module_knows_no_controller():
 def test_registry_and_dispatch_agree():
     """Each built-in's kind integer runs that built-in's own kernel, sample for sample."""
     from slung.control.base import NAUX
-    from slung.control.dispatch import controller_step
+    from slung.control.dispatch import controller_signals, controller_step
+    from slung.control.kernel import no_signals
     from slung.control.registry import BUILTINS, kind_of
 
     p = Params()
@@ -130,6 +131,11 @@ def test_registry_and_dispatch_agree():
             cls.step_kernel(c, s_own, t, x, ref, *out[1])
             assert np.array_equal(out[0][0], out[1][0]) and np.any(out[0][0] != 0.0), spec.__name__
             assert np.array_equal(out[0][1], out[1][1]) and np.array_equal(s_dispatch, s_own)
+            controller_signals(kind, c, s_dispatch, out[0][1])  # the signals only logged
+            cls.signals_kernel(c, s_own, out[1][1])
+            assert np.array_equal(out[0][1], out[1][1]), spec.__name__
+        if cls.signals_kernel is not no_signals:  # (the NN-FLC's weight norms)
+            assert np.any(out[0][1][2:4] != 0.0), spec.__name__
     assert kind_of(object()) == -1
 
 

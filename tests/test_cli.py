@@ -84,6 +84,23 @@ def test_scenarios_lists_bundled_with_descriptions():
     assert "hover" in res.output and "takeoff" in res.output and "Take off" in res.output
 
 
+def test_listing_the_scenarios_imports_neither_xarray_nor_pandas():
+    """The listing reads the bundled tables (the cooperative ones too) and nothing that builds a
+    result: xarray and pandas (0.3 s of its start) stay unimported, in a fresh process."""
+    import subprocess
+    import sys
+
+    code = """
+import sys
+from slung.interface.cli import app
+app(["scenarios"], standalone_mode=False)
+print(sorted(k for k in ("xarray", "pandas") if k in sys.modules))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "(cooperative)" in out.stdout and out.stdout.strip().splitlines()[-1] == "[]"
+
+
 def _relaxed(change: str) -> str:
     from importlib import resources
 

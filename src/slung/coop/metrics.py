@@ -17,13 +17,16 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from slung.coop.schema import CoopScenario
 from slung.plant.cooperative import euler_matrix, quaternion_matrix
 from slung.status import SimStatus
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["UNITS", "coop_metrics"]
 

@@ -7,9 +7,9 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from slung.control.antiswing import NAP, AntiSwing
 from slung.control.fault_tolerant import FaultTolerantController
@@ -62,6 +62,9 @@ from slung.plant.model import params_array, rotation
 from slung.scenarios.schema import ScenarioError
 from slung.status import SimStatus
 from slung.trajectory import Reference
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["CoopResult", "simulate_coop"]
 
@@ -331,6 +334,8 @@ def simulate_coop(sc: CoopScenario, reference: Reference | None = None, offP=Non
 
 
 def _collect(sc: CoopScenario, a: dict, C0: np.ndarray) -> CoopResult:
+    import xarray as xr  # here, not at import: 0.3 s of `slung scenarios` otherwise
+
     from slung.coop.metrics import coop_metrics
 
     es = a["es"]

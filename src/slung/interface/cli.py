@@ -597,7 +597,17 @@ def scenarios() -> None:
 
 
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point.
+
+    When the command is done (the last of the exit handlers, after every file is written and
+    every worker stopped), the objects still alive are frozen out of the interpreter's final
+    collections: those walk numba's hundred thousand objects again and again, about 0.25 s of
+    every command's exit (docs/engine.md, "Start-up"). Only here, in a process slung owns: a
+    library cannot know whether its user's objects need those collections."""
+    import atexit
+    import gc
+
+    atexit.register(gc.freeze)  # registered first, so run last
     app()
 
 
