@@ -84,7 +84,7 @@ def actuator_arrays(spec: ActuatorsSpec | None, p: np.ndarray, dt: float) -> tup
     return a, np.zeros(NAS + 4 * n_lat)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def actuate(a: np.ndarray, s: np.ndarray, p: np.ndarray, dt: float, thrusts: np.ndarray) -> float:
     """Turn the commanded thrusts (in ``thrusts``) into the rotors' thrusts this step, in place;
     returns the net rotor angular momentum I_r sum s_i Omega_i [kg m^2/s] (the yaw-torque
@@ -125,7 +125,7 @@ def actuate(a: np.ndarray, s: np.ndarray, p: np.ndarray, dt: float, thrusts: np.
     return p[P_IR] * h
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def reaction_torque_excess(a: np.ndarray, p: np.ndarray, thrusts: np.ndarray) -> float:
     """The yaw torque [N m] the rotors give beyond the mixer's -s_i d T_i when k_m != d k_f."""
     ratio = a[AC_KM] / a[AC_KF] - p[P_D]

@@ -186,7 +186,7 @@ def new_cable_state() -> np.ndarray:
     return cs
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def carries(p: np.ndarray, cp: np.ndarray, cs: np.ndarray) -> bool:
     """Whether the cable carries the load now: the coupled model (taut, in the air), the legacy
     rod, or an elastic cable stretched with the load off the ground. The controllers' load inputs
@@ -196,7 +196,7 @@ def carries(p: np.ndarray, cp: np.ndarray, cs: np.ndarray) -> bool:
     return cp[C_MODEL] == ELASTIC and cs[CS_T] > 0.0 and cs[CS_GROUND] == 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def hook_kinematics(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     """Hook position and velocity [m, m/s] (world) of the vehicle in state z (its first 16
     entries): h = xi + R R_H, h_dot = v + R (w x R_H); then R's nine entries."""
@@ -215,7 +215,7 @@ def hook_kinematics(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     )  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def cable_to(
     z: np.ndarray, p: np.ndarray, rx: float, ry: float, rz: float, vx: float, vy: float, vz: float
 ) -> tuple[float, ...]:  # fmt: skip
@@ -238,20 +238,20 @@ def cable_to(
     )  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def cable_geometry(z: np.ndarray, p: np.ndarray) -> tuple[float, ...]:
     """:func:`cable_to` the load of free-body state z (``FREE_STATE``)."""
     return cable_to(z, p, z[Z_RL], z[Z_RL + 1], z[Z_RL + 2], z[Z_VL], z[Z_VL + 1], z[Z_VL + 2])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def inverse_mass_at_hook(p: np.ndarray, c0: float, c1: float, c2: float) -> float:
     """1/m_eff = 1/m + c^T I^-1 c [1/kg]: the vehicle's inverse mass at its hook along n
     (c = R_H x n_B)."""
     return 1.0 / p[ix.P_M] + c0 * c0 / p[ix.P_IXX] + c1 * c1 / p[ix.P_IYY] + c2 * c2 / p[ix.P_IZZ]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def hook_acceleration_along(
     z: np.ndarray, dz: np.ndarray, p: np.ndarray, n0: float, n1: float, n2: float, nb0: float, nb1: float,
     nb2: float, c0: float, c1: float, c2: float,
@@ -266,7 +266,7 @@ def hook_acceleration_along(
     return out + nb0 * f0 + nb1 * f1 + nb2 * f2
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def pull_at_hook(
     a: np.ndarray, p: np.ndarray, k: float, n0: float, n1: float, n2: float, c0: float, c1: float, c2: float
 ) -> None:  # fmt: skip

@@ -288,14 +288,14 @@ def load_drag(p: np.ndarray, vlx: float, vly: float, vlz: float) -> tuple[float,
     return kd * vlx, kd * vly, kd * vlz
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def load_may_touch(x: np.ndarray, p: np.ndarray) -> bool:
     """False when the load cannot be at the ground z = 0 whatever the angles: the CG higher than
     L plus a bound of the hook's offset (no trigonometry: :func:`load_height` is then skipped)."""
     return x[ix.Z] <= p[ix.P_L] + abs(p[ix.P_HX]) + abs(p[ix.P_HY]) + abs(p[ix.P_HZ])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def load_height(x: np.ndarray, p: np.ndarray) -> float:
     """Height z_L of the load [m]: the third entry of :func:`load_kinematics`'s r_L, computed
     alone (it is checked every step: the third row of R needs no yaw)."""
@@ -306,7 +306,7 @@ def load_height(x: np.ndarray, p: np.ndarray) -> float:
     return x[ix.Z] + hook_z - p[ix.P_L] * math.cos(x[ix.PHIL]) * math.cos(x[ix.THETAL])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def load_kinematics(x: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Load position r_L [m] and velocity v_L [m/s] in inertial axes: out[0:3], out[3:6].
 

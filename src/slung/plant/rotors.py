@@ -62,7 +62,7 @@ def _mixer(l: float, d: float) -> np.ndarray:
     return gamma
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
     """cmd[:] = Gamma @ thrusts, with Gamma from the plant parameter array ``p``."""
     for i in range(4):
@@ -72,7 +72,7 @@ def mix_into(p: np.ndarray, thrusts: np.ndarray, cmd: np.ndarray) -> None:
         cmd[i] = s
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.ndarray) -> int:
     """thrusts[:] = Gamma^-1 @ cmd within the limits [T_lo_i, thrust_max]; failed rotors give 0.
 
@@ -124,7 +124,7 @@ def unmix_into(p: np.ndarray, cmd: np.ndarray, failed: np.ndarray, thrusts: np.n
     return clipped
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def net_rotor_momentum(p: np.ndarray, u: float, tau_p: float, tau_q: float, tau_r: float) -> float:
     """h = I_r sum_i s_i Omega_i [kg m^2/s] along +z_B, from the thrusts the inputs imply (U5).
 

@@ -86,7 +86,7 @@ def latency_steps(sp: np.ndarray) -> int:
     return int(max(sp[S_IMU_LAT], sp[S_POS_LAT], sp[S_ENC_LAT]))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def imu_due(sp: np.ndarray, k: int) -> bool:
     """Whether the IMU samples at step k (the caller then gives :func:`sense` the derivative)."""
     return sp[S_IMU_ON] != 0.0 and k % int(sp[S_IMU_EVERY]) == 0

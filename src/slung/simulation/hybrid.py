@@ -123,7 +123,7 @@ def free_rk4(
         zn[Z_VL + 2] = 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _rk4(
     x: np.ndarray, u: np.ndarray, h_rot: float, p: np.ndarray, h: float, xb: np.ndarray, k: np.ndarray
 ) -> None:
@@ -238,10 +238,10 @@ def _direction_z(z: np.ndarray, p: np.ndarray) -> float:
     return cable_geometry(z, p)[3]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def track(cs: np.ndarray, T: float, t: float) -> None:
     """Count a step's tension [N] at time t [s]: its extremes, the rod's pushes (T < 0), and the
-    peak after the lift-off (inlined: the loop's taut steps call it too)."""
+    peak after the lift-off (the loop's taut steps call it too)."""
     cs[CS_TMAX] = max(cs[CS_TMAX], T)
     if T < 0.0:
         cs[CS_PUSH] += 1.0

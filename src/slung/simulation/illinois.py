@@ -14,7 +14,7 @@ from numba import njit
 __all__ = ["illinois_point", "illinois_update"]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def illinois_point(a: float, fa: float, b: float, fb: float) -> float:
     """The secant's zero between a and b, or the midpoint where rounding puts it outside."""
     s = (a * fb - b * fa) / (fb - fa)
@@ -23,7 +23,7 @@ def illinois_point(a: float, fa: float, b: float, fb: float) -> float:
     return s
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def illinois_update(
     a: float, fa: float, b: float, fb: float, side: int, s: float, fs: float
 ) -> tuple[float, float, float, float, int]:

@@ -397,7 +397,12 @@ _SIGNALS = controller_signals  # (kind, c, cstate, aux); a variant's: (c, cstate
 _KIND = _ANY  # what this module's own compilation of the body holds: every path
 _EST = True
 _HYB = True
-run_loop = njit(cache=True, nogil=True, error_model="numpy")(_advance)
+_LOOP_JIT = {"nogil": True, "error_model": "numpy", "_nrt": False}
+"""How the loop is compiled: without the GIL, and without numba's reference counting (``_nrt``):
+it allocates nothing and holds no array beyond the call, and with the counting off its callees
+need no inlining at numba's level for speed (LLVM inlines them): less to compile and a
+faster step (docs/engine.md, "The loop without reference counting")."""
+run_loop = njit(cache=True, **_LOOP_JIT)(_advance)
 """The loop with every path: the built-in controllers (``Timing.kind`` their registry index, or
 < 0 for a Python controller), the sensors and estimator, the hybrid cable; cached on disk; see
 ``_advance``. It releases the GIL, so runs in threads advance in parallel (``slung.sweep``).
@@ -443,9 +448,7 @@ def loop_variant(kind: int, estimator: bool, hybrid: bool) -> Callable[..., None
             step, signals = controller_step, controller_signals  # (PYTHON: neither is called)
             if key[0] >= 0:
                 step, signals = KERNELS[key[0]], SIGNALS[key[0]]
-            loop = _VARIANTS[key] = njit(cache=True, nogil=True, error_model="numpy")(
-                _body(name, step, *key, signals=signals)
-            )
+            loop = _VARIANTS[key] = njit(cache=True, **_LOOP_JIT)(_body(name, step, *key, signals=signals))
         return loop
 
 
@@ -491,7 +494,7 @@ def loop_for(step, estimator: bool = True, hybrid: bool = True) -> Callable[...,
     with or without the estimator's and the hybrid cable's paths (as :func:`loop_variant`).
     Compiled on first use in each process, not cached."""
     body = _body("run_loop_user", step, _ANY, estimator, hybrid, signals=_no_signals)
-    return njit(nogil=True, error_model="numpy")(body)
+    return njit(**_LOOP_JIT)(body)
 
 
 @njit(cache=True, error_model="numpy")

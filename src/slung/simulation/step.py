@@ -10,9 +10,10 @@ It comes as stages, so that the loop can count and log what a step holds between
 :func:`command_rotors` (failure mask, mixer, thrust limits), :func:`lagged_rotors` or
 :func:`ideal_rotors` (the actuators and the inputs), :func:`disturb` (when the air varies),
 ``rk4_step`` and :func:`settle` (ground rules and limits); :func:`flight_step` is them in a row
-(the Gymnasium kernel) and the loop calls the same ones. The small stages are inlined and call
-only inlined kernels: numba counts the references of arrays an inlined function passes on to
-a compiled call, which cost more than the stage itself (docs/engine.md).
+(the Gymnasium kernel) and the loop calls the same ones. They are compiled as functions of
+their own, not inlined at numba's level: the loop is compiled without reference counting, so
+passing them its arrays costs nothing, and LLVM inlines what pays (docs/engine.md, "The loop
+without reference counting").
 
 Ground rules (docs/engine.md): the ground is the plane z = 0 for the vehicle's CG. A vehicle
 resting there stays put (velocities and rates zero) until a step would lift it. An airborne
@@ -90,7 +91,7 @@ GROUNDED_REF_Z = 0.5
 """A slow touchdown with the reference altitude above this [m] is GROUNDED, not LANDED."""
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def check_limits(x: np.ndarray, p: np.ndarray, lim: np.ndarray, kin: np.ndarray) -> int:
     """Status code of limit violations at state x, or -1 when all is well (kin: scratch of 6)."""
     for i in range(ix.NX):
@@ -126,7 +127,7 @@ def lagged_rotors(
     return h_rot
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def command_rotors(
     p: np.ndarray, fail_time: np.ndarray, t: float, cmd: np.ndarray, direct: bool, thrusts: np.ndarray,
     failed: np.ndarray,
@@ -148,7 +149,7 @@ def command_rotors(
     return clipped
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def ideal_rotors(p: np.ndarray, thrusts: np.ndarray, u: np.ndarray) -> float:
     """Ideal rotors: the thrusts are the commanded ones; fills the inputs u, returns h_rot."""
     mix_into(p, thrusts, u)
@@ -175,7 +176,7 @@ def disturb(
     write_wind(wind, wind_table, t, x, kin, p)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def settle(
     p: np.ndarray, lim: np.ndarray, x: np.ndarray, xn: np.ndarray, ground: np.ndarray, ig: int,
     ref_z: float, kin: np.ndarray,
@@ -215,7 +216,7 @@ def integrate(
 ) -> int:  # fmt: skip
     """Advance x in place by one RK4 step with u held, then :func:`settle`: returns the status
     code of a terminal event, or -1. (The simulation loop calls the two itself, with its log
-    in between the halves: numba passes arrays through an inlined wrapper at a cost.)"""
+    in between the halves.)"""
     rk4_step(x, u, h_rot, p, dt, xn, k1, k2, k3, k4, xt)
     return settle(p, lim, x, xn, ground, ig, ref_z, kin)
 
