@@ -343,7 +343,7 @@ def rate_limited_filter(
 @njit(cache=True, error_model="numpy")
 def command_filter(c: np.ndarray, state: np.ndarray, i: int, cmd: float) -> tuple[float, float, float]:
     """:func:`rate_limited_filter` of phi_d or theta_d with the tilt limits of ``c``."""
-    return rate_limited_filter(state, i, cmd, c[F_WF], c[F_RATE], c[F_ACC], c[F_TS], False)
+    return rate_limited_filter(state, i, cmd, c[F_WF], c[F_RATE], c[F_ACC], c[F_TS], np.bool_(False))
 
 
 @njit(cache=True, error_model="numpy")
@@ -351,7 +351,7 @@ def yaw_filter(c: np.ndarray, state: np.ndarray, i: int, psi_ref: float) -> tupl
     """The yaw reference through the command filter with the yaw limits (state[i], state[i+1]):
     a yaw step is flown within the little yaw torque the rotors have (d = 0.011 m) instead of
     saturating them."""
-    return rate_limited_filter(state, i, psi_ref, c[F_WF], c[F_YRATE], c[F_YACC], c[F_TS], True)
+    return rate_limited_filter(state, i, psi_ref, c[F_WF], c[F_YRATE], c[F_YACC], c[F_TS], np.bool_(True))
 
 
 @njit(cache=True, error_model="numpy")
@@ -516,9 +516,10 @@ def flc_step(
         state[S_PHIF] = phi_d
         state[S_THF] = theta_d
         state[S_PSIF] = x[ix.PSI]  # a yaw step from the initial heading is rate-limited too
-    pf, dpf, ddpf = command_filter(c, state, S_PHIF, phi_d)
-    tf, dtf, ddtf = command_filter(c, state, S_THF, theta_d)
-    psf, dpsf, ddpsf = yaw_filter(c, state, S_PSIF, ref[REF_PSI])
+    # the offsets as np.int64, not literals: one compilation of the filters for every offset
+    pf, dpf, ddpf = command_filter(c, state, np.int64(S_PHIF), phi_d)
+    tf, dtf, ddtf = command_filter(c, state, np.int64(S_THF), theta_d)
+    psf, dpsf, ddpsf = yaw_filter(c, state, np.int64(S_PSIF), ref[REF_PSI])
     h = gyro_momentum(c, state)
     tau0, tau1, tau2 = attitude_torque(
         c, x, pf, tf, psf, dpf, dtf, dpsf, ddpf, ddtf, ddpsf, h, sign, 0.0, 0.0, 0.0

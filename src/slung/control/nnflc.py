@@ -272,9 +272,10 @@ def nnflc_step(
         s[S_PHIF] = phi_d
         s[S_THF] = theta_d
         s[S_PSIF] = x[ix.PSI]
-    pf, dpf, ddpf = flc.command_filter(c, s, S_PHIF, phi_d)
-    tf, dtf, ddtf = flc.command_filter(c, s, S_THF, theta_d)
-    psf, dpsf, ddpsf = flc.yaw_filter(c, s, S_PSIF, ref[REF_PSI])
+    # the offsets as np.int64, not literals: the FLC's compilation of the filters serves
+    pf, dpf, ddpf = flc.command_filter(c, s, np.int64(S_PHIF), phi_d)
+    tf, dtf, ddtf = flc.command_filter(c, s, np.int64(S_THF), theta_d)
+    psf, dpsf, ddpsf = flc.yaw_filter(c, s, np.int64(S_PSIF), ref[REF_PSI])
 
     phi = x[ix.PHI]
     theta = x[ix.THETA]

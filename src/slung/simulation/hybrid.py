@@ -325,12 +325,16 @@ def hybrid_step(
             s_slack = left + 1.0
             s_touch = left + 1.0
             if T_end < 0.0:
-                s_slack = _locate(
-                    True, _EV_SLACK, xa, za, u, h_rot, p, cp, mode, grounded, left, T0, T_end, w
-                )
+                s_slack = _locate(  # (np.bool_, np.int64, a0 given: one compilation of _locate)
+                    np.bool_(True), np.int64(_EV_SLACK), xa, za, u, h_rot, p, cp, mode, grounded, left, T0,
+                    T_end, w, 0.0,
+                )  # fmt: skip
             if zl <= 0.0:
                 z0 = load_height(xa, p)
-                s_touch = _locate(True, _EV_TOUCH, xa, za, u, h_rot, p, cp, mode, grounded, left, z0, zl, w)
+                s_touch = _locate(
+                    np.bool_(True), np.int64(_EV_TOUCH), xa, za, u, h_rot, p, cp, mode, grounded, left, z0,
+                    zl, w, 0.0,
+                )  # fmt: skip
             s = min(s_slack, s_touch)
             _rk4(xa, u, h_rot, p, s, xb, k)
             to_free(xb, p, za)
@@ -383,7 +387,9 @@ def hybrid_step(
                     s = 0.0
                 else:
                     clobbered = True
-                    s = a + _locate(False, kind, xa, za, u, h_rot, p, cp, mode, grounded, left, f0, fh, w, a)
+                    s = a + _locate(
+                        np.bool_(False), kind, xa, za, u, h_rot, p, cp, mode, grounded, left, f0, fh, w, a
+                    )
                 if s < s_best:
                     s_best = s
                     kind_best = kind
