@@ -84,6 +84,20 @@ def test_scenarios_lists_bundled_with_descriptions():
     assert "hover" in res.output and "takeoff" in res.output and "Take off" in res.output
 
 
+def test_show_writes_a_bundled_sweep_that_loads_back_as_itself(tmp_path):
+    """`slung sweep my-sweep.toml` needs a file to start from: `slung show` writes a bundled
+    sweep's own (commented) file, which loads back as the same sweep."""
+    from slung.sweep import load_sweep_spec
+
+    out = tmp_path / "my-sweep.toml"
+    res = runner.invoke(app, ["show", "antiswing-robustness", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    mine, bundled = load_sweep_spec(out), load_sweep_spec("antiswing-robustness")
+    assert mine.n_runs == bundled.n_runs == 120 and mine.grid_points == bundled.grid_points
+    assert mine.overrides(77) == bundled.overrides(77) and "# " in out.read_text()
+    assert not list(tmp_path.glob(".*.part"))
+
+
 def test_listing_the_scenarios_imports_neither_xarray_nor_pandas():
     """The listing reads the bundled tables (the cooperative ones too) and nothing that builds a
     result: xarray and pandas (0.3 s of its start) stay unimported, in a fresh process."""

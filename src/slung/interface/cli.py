@@ -205,7 +205,8 @@ def animate(
     except (ImportError, ValueError, OSError) as exc:
         _fail(str(exc))
         return
-    typer.echo(f"wrote {out} ({result.time[-1]:.1f} s of flight in {time.perf_counter() - t0:.1f} s)")
+    took = time.perf_counter() - t0
+    typer.echo(f"wrote {out} ({result.time[-1]:.1f} s of flight, rendered in {took:.1f} s)")
 
 
 def _is_coop_file(path: Path) -> bool:
@@ -236,7 +237,8 @@ def _animate_coop(path: Path, out: Path, fps, start, end, speed, pixels) -> None
     except (ImportError, ValueError, OSError, KeyError) as exc:
         _fail(str(exc))
         return
-    typer.echo(f"wrote {out} ({float(ds.time[-1]):.1f} s of flight in {time.perf_counter() - t0:.1f} s)")
+    took = time.perf_counter() - t0
+    typer.echo(f"wrote {out} ({float(ds.time[-1]):.1f} s of flight, rendered in {took:.1f} s)")
 
 
 @app.command()
@@ -554,27 +556,39 @@ def tune_antiswing_cmd(
 
 @app.command()
 def show(
-    scenario: Annotated[str, typer.Argument(help="bundled scenario name or a scenario TOML file")],
+    scenario: Annotated[str, typer.Argument(help="bundled scenario or sweep name, or a scenario TOML file")],
     out: Annotated[Path | None, typer.Option("--out", "-o", help="write it here instead of printing")] = None,
 ) -> None:
     """Print a scenario as a commented TOML file with every field (defaults included): a template
-    to copy and edit (docs/scenarios.md lists the fields)."""
+    to copy and edit (docs/scenarios.md lists the fields); a bundled sweep as its own file."""
+    from importlib import resources
+
     from slung.coop import is_cooperative, load_coop
     from slung.params import ParamsError
     from slung.scenarios.schema import load
     from slung.scenarios.template import coop_toml, scenario_toml
+    from slung.sweep.spec import bundled_sweeps, load_sweep_spec
 
     try:
-        text = coop_toml(load_coop(scenario)) if is_cooperative(scenario) else scenario_toml(load(scenario))
+        if scenario in bundled_sweeps():  # (docs/sweeps.md lists the keys)
+            load_sweep_spec(scenario)
+            text = resources.files("slung.scenarios").joinpath("sweeps", f"{scenario}.toml").read_text()
+        elif is_cooperative(scenario):
+            text = coop_toml(load_coop(scenario))
+        else:
+            text = scenario_toml(load(scenario))
     except ParamsError as exc:
         _fail(str(exc))
         return
     if out is None:
         typer.echo(text, nl=False)
         return
-    try:
-        out.write_text(text)
+    tmp = out.with_name(f".{out.name}.part")
+    try:  # through a temporary file: never a half-written one
+        tmp.write_text(text)
+        tmp.replace(out)
     except OSError as exc:
+        tmp.unlink(missing_ok=True)
         _fail(f"cannot write {out}: {exc}")
     typer.echo(f"wrote {out}")
 
