@@ -90,8 +90,8 @@ def update(
 
     tmp: scratch of at least L floats (receives sigma_hat'^T W gamma). The weights' norms are
     :func:`norms`, taken where they are logged: summed here on the way, they cost the NN-FLC's
-    sample about 80 ns (a chain of 254 dependent additions) at every sample, for a signal
-    logged at one sample in ten.
+    sample about 80 ns on the 2-core AMD machine (a chain of 254 dependent additions) at every
+    sample, for a signal logged at one sample in ten (docs/engine.md).
     """
     gn = 0.0
     for c in range(n_out):

@@ -407,16 +407,14 @@ def nnflc_signals(c: np.ndarray, s: np.ndarray, aux: np.ndarray) -> None:
     the state's weights: the loop calls it where it logs, not at every sample (the weights
     change only at a sample, so these are the norms after the last one, bit for bit)."""
     L = int(c[N_L])
-    iw = S_V + N_IN * L
-    wn, vn = norms(s[S_V:iw], s[iw : iw + (L + 1) * N_OUT], N_IN, L, N_OUT)
+    v, w = _network(s, S_V, N_IN, L, N_OUT)[:2]
+    wn, vn = norms(v, w, N_IN, L, N_OUT)
     aux[2] = math.sqrt(wn)
     aux[3] = math.sqrt(vn)
     if c[N_OUTER] != 0.0:
         Lo = int(c[N_LO])
-        i0 = S_V + _block(N_IN, L, N_OUT)
-        iw = i0 + N_IN_O * Lo
-        wn, _ = norms(s[i0:iw], s[iw : iw + (Lo + 1) * N_OUT_O], N_IN_O, Lo, N_OUT_O)
-        aux[19] = math.sqrt(wn)
+        v, w = _network(s, S_V + _block(N_IN, L, N_OUT), N_IN_O, Lo, N_OUT_O)[:2]
+        aux[19] = math.sqrt(norms(v, w, N_IN_O, Lo, N_OUT_O)[0])
 
 
 class NNFLCController(KernelController):

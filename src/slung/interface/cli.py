@@ -561,18 +561,16 @@ def show(
 ) -> None:
     """Print a scenario as a commented TOML file with every field (defaults included): a template
     to copy and edit (docs/scenarios.md lists the fields); a bundled sweep as its own file."""
-    from importlib import resources
-
     from slung.coop import is_cooperative, load_coop
+    from slung.interface.files import write_text
     from slung.params import ParamsError
-    from slung.scenarios.schema import load
+    from slung.scenarios.schema import bundled_text, load
     from slung.scenarios.template import coop_toml, scenario_toml
-    from slung.sweep.spec import bundled_sweeps, load_sweep_spec
+    from slung.sweep.spec import bundled_sweeps
 
     try:
-        if scenario in bundled_sweeps():  # (docs/sweeps.md lists the keys)
-            load_sweep_spec(scenario)
-            text = resources.files("slung.scenarios").joinpath("sweeps", f"{scenario}.toml").read_text()
+        if scenario in bundled_sweeps():  # its own commented file (docs/sweeps.md lists the keys)
+            text = bundled_text(scenario, "sweeps")
         elif is_cooperative(scenario):
             text = coop_toml(load_coop(scenario))
         else:
@@ -583,12 +581,9 @@ def show(
     if out is None:
         typer.echo(text, nl=False)
         return
-    tmp = out.with_name(f".{out.name}.part")
-    try:  # through a temporary file: never a half-written one
-        tmp.write_text(text)
-        tmp.replace(out)
+    try:
+        write_text(out, text)
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
         _fail(f"cannot write {out}: {exc}")
     typer.echo(f"wrote {out}")
 

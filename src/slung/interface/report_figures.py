@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from slung.interface.files import write_text
 from slung.interface.plots import save_analysis, save_comparisons, save_figures
 from slung.simulation.metrics import UNITS
 from slung.simulation.result import Result
@@ -38,14 +39,6 @@ def write_run(result: Result, out: Path) -> list[Path]:
     result.save(out / "result.nc")
     write_text(out / "metrics.json", json.dumps(run_metrics(result), indent=2))
     return save_figures(result, out)
-
-
-def write_text(path: Path, text: str) -> Path:
-    """Write ``text`` through a temporary file, so a partial file is never left."""
-    tmp = path.with_name(f".{path.name}.part")
-    tmp.write_text(text)
-    tmp.replace(path)
-    return path
 
 
 def section_figures(

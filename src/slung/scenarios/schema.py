@@ -532,9 +532,14 @@ def bundled(folder: str = "bundled") -> list[str]:
     return sorted(f.name[:-5] for f in files if f.name.endswith(".toml"))
 
 
+def bundled_text(name: str, folder: str = "bundled") -> str:
+    """The text of a bundled file (``folder`` ``bundled``, ``sweeps`` or ``coop``), comments kept."""
+    return resources.files("slung.scenarios").joinpath(folder, f"{name}.toml").read_text()
+
+
 def read_bundled(name: str, folder: str = "bundled") -> dict[str, Any]:
     """The tables of a bundled file, its ``name`` set."""
-    data = tomllib.loads(resources.files("slung.scenarios").joinpath(folder, f"{name}.toml").read_text())
+    data = tomllib.loads(bundled_text(name, folder))
     data.setdefault("name", name)
     return data
 

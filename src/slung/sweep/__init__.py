@@ -8,6 +8,7 @@ sweep file (``slung scenarios`` lists the bundled ones) does not import them."""
 
 from __future__ import annotations
 
+import importlib
 from typing import TYPE_CHECKING, Any
 
 from slung.sweep.spec import SweepSpec, load_sweep_spec, scenario_of
@@ -18,14 +19,12 @@ if TYPE_CHECKING:
 
 __all__ = ["SweepSpec", "load_sweep", "load_sweep_spec", "run_sweep", "scenario_of"]
 
+_LAZY = {"run_sweep": "slung.sweep.runner", "load_sweep": "slung.sweep.store"}
 
-def __getattr__(name: str) -> Any:
-    if name == "run_sweep":
-        from slung.sweep.runner import run_sweep
 
-        return run_sweep
-    if name == "load_sweep":
-        from slung.sweep.store import load_sweep
-
-        return load_sweep
-    raise AttributeError(f"module 'slung.sweep' has no attribute {name!r}")
+def __getattr__(name: str) -> Any:  # as the package's own (slung/__init__.py)
+    if name not in _LAZY:
+        raise AttributeError(f"module 'slung.sweep' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value
